@@ -1,0 +1,1 @@
+//! Generated models of the robots in this folder.
