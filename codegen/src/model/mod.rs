@@ -109,6 +109,9 @@ pub struct Model {
     pub warnings: Vec<Warning>,
 }
 
+pub mod geometry;
+pub use geometry::StandardParams;
+
 /// Why a URDF was rejected: names the file, the link or joint and the field.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{source_name}: {message}")]
