@@ -4,7 +4,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "dynreg", version, about = "Robot dynamics and parameter regressors from URDF")]
+#[command(
+    name = "dynreg",
+    version,
+    about = "Robot dynamics and parameter regressors from URDF"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

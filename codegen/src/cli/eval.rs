@@ -1,10 +1,179 @@
-//! `dynreg eval` (not yet implemented).
+//! `dynreg eval ROBOT.urdf --points POINTS.json [--gravity GX GY GZ] [--frame LINK]`: the numeric
+//! dynamics at given states, as JSON on stdout.
+//!
+//! Input: `{"points": [{"q": [..], "v": [..], "a": [..]}, ..]}`, each of length n in joint order
+//! (other keys are ignored, so a Pinocchio fixture can be fed back). Output:
+//! `{"joint_names", "gravity", "params", "points": [{"M", "c", "g", "tau", "Y", "fk": {"frame",
+//! "p", "R"}, "J"}]}` with matrices as arrays of rows; `c` is Coriolis and centrifugal without
+//! gravity, `tau` = M·a + c + g, `J` is 6×n at the frame origin, world-aligned, linear rows first.
 
+use crate::model::{Model, load_urdf};
+use crate::numeric::Robot;
+use nalgebra::DMatrix;
+use serde_json::{Value, json};
+use std::io::Write as _;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// The URDF file to read.
+    #[arg(value_name = "ROBOT.urdf")]
+    pub urdf: PathBuf,
+    /// JSON file with the states: {"points":[{"q":[..],"v":[..],"a":[..]}]}.
+    #[arg(long, value_name = "POINTS.json")]
+    pub points: PathBuf,
+    /// World gravity in m/s² [default: 0 0 -9.81].
+    #[arg(long, num_args = 3, value_names = ["GX", "GY", "GZ"], allow_negative_numbers = true)]
+    pub gravity: Option<Vec<f64>>,
+    /// Link whose pose and Jacobian to report [default: the last link of the first chain].
+    #[arg(long, value_name = "LINK")]
+    pub frame: Option<String>,
+}
 
-pub fn run(_args: Args) -> Result<ExitCode, String> {
-    Err("not implemented yet".to_string())
+/// A state to evaluate, each vector of length n.
+struct Point {
+    q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+}
+
+pub fn run(args: Args) -> Result<ExitCode, String> {
+    let model = load_urdf(&args.urdf).map_err(|e| e.to_string())?;
+    let gravity = match args.gravity.as_deref() {
+        None => [0.0, 0.0, -9.81],
+        Some(&[x, y, z]) => [x, y, z],
+        Some(other) => return Err(format!("--gravity takes 3 numbers, got {}", other.len())),
+    };
+    let robot = Robot::new(&model, gravity).map_err(|e| format!("--gravity: {e}"))?;
+    let frame = match args.frame {
+        Some(name) => {
+            robot
+                .link_index(&name)
+                .map_err(|e| format!("--frame: {e}"))?;
+            name
+        }
+        None => default_frame(&model),
+    };
+    let text = std::fs::read_to_string(&args.points)
+        .map_err(|e| format!("{}: cannot read file: {e}", args.points.display()))?;
+    let points =
+        parse_points(&text, robot.dof()).map_err(|e| format!("{}: {e}", args.points.display()))?;
+    let output = evaluate(&robot, &frame, &points)?;
+    let rendered = serde_json::to_string_pretty(&output).map_err(|e| e.to_string())?;
+    // A closed pipe is an error to report, not a panic.
+    let mut stdout = std::io::stdout().lock();
+    writeln!(stdout, "{rendered}").map_err(|e| format!("cannot write the output: {e}"))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The last link of the first chain: from the root, follow each link's first child joint.
+pub fn default_frame(model: &Model) -> String {
+    let mut link = 0;
+    // A tree has fewer joints than links, so this bound is never the reason to stop.
+    for _ in 0..model.links.len() {
+        match model.links[link].child_joints.first() {
+            Some(&j) => link = model.joints[j].child,
+            None => break,
+        }
+    }
+    model.links[link].name.clone()
+}
+
+fn parse_points(text: &str, n: usize) -> Result<Vec<Point>, String> {
+    let doc: Value = serde_json::from_str(text).map_err(|e| format!("invalid JSON: {e}"))?;
+    let list = doc
+        .get("points")
+        .ok_or("missing field `points`")?
+        .as_array()
+        .ok_or("`points` is not an array")?;
+    if list.is_empty() {
+        return Err("`points` is empty".to_string());
+    }
+    list.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let field =
+                |key: &str| vector(p, key, n).map_err(|e| format!("points[{i}].{key}: {e}"));
+            if !p.is_object() {
+                return Err(format!("points[{i}] is not an object"));
+            }
+            Ok(Point {
+                q: field("q")?,
+                v: field("v")?,
+                a: field("a")?,
+            })
+        })
+        .collect()
+}
+
+fn vector(point: &Value, key: &str, n: usize) -> Result<Vec<f64>, String> {
+    let items = point
+        .get(key)
+        .ok_or("missing")?
+        .as_array()
+        .ok_or("not an array of numbers")?;
+    if items.len() != n {
+        return Err(format!(
+            "has {} entries, the robot has {n} joints",
+            items.len()
+        ));
+    }
+    items
+        .iter()
+        .enumerate()
+        .map(|(k, x)| match x.as_f64() {
+            Some(f) if f.is_finite() => Ok(f),
+            _ => Err(format!("entry {k} is {x}, not a finite number")),
+        })
+        .collect()
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+fn evaluate(robot: &Robot, frame: &str, points: &[Point]) -> Result<Value, String> {
+    let mut out = Vec::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        let m = robot.mass_matrix(&p.q);
+        let c = robot.coriolis(&p.q, &p.v);
+        let g = robot.gravity_torque(&p.q);
+        let tau = &m * nalgebra::DVector::from_column_slice(&p.a) + &c + &g;
+        let y = robot.regressor(&p.q, &p.v, &p.a);
+        let pose = robot.frame_pose(&p.q, frame).map_err(|e| e.to_string())?;
+        let rot = pose.rotation.to_rotation_matrix().into_inner();
+        let jac = robot
+            .frame_jacobian(&p.q, frame)
+            .map_err(|e| e.to_string())?;
+        let finite = m
+            .iter()
+            .chain(&c)
+            .chain(&g)
+            .chain(&tau)
+            .chain(&y)
+            .chain(&jac);
+        if !finite.chain(rot.iter()).all(|x| x.is_finite()) {
+            return Err(format!("points[{i}]: the result is not finite"));
+        }
+        out.push(json!({
+            "M": rows(&m),
+            "c": c.as_slice(),
+            "g": g.as_slice(),
+            "tau": tau.as_slice(),
+            "Y": rows(&y),
+            "fk": {
+                "frame": frame,
+                "p": pose.translation.vector.as_slice(),
+                "R": (0..3).map(|r| (0..3).map(|k| rot[(r, k)]).collect::<Vec<f64>>()).collect::<Vec<_>>(),
+            },
+            "J": rows(&jac),
+        }));
+    }
+    Ok(json!({
+        "joint_names": robot.joint_names(),
+        "gravity": robot.gravity(),
+        "params": robot.params().as_slice(),
+        "points": out,
+    }))
 }

@@ -1,10 +1,199 @@
-//! `dynreg inspect` (not yet implemented).
+//! `dynreg inspect ROBOT.urdf`: what the model layer made of a URDF. Prints the tree, the joint
+//! order, the bodies after merging fixed joints, the standard-parameter table, every link frame
+//! and the warnings. A URDF that does not validate is an error (non-zero exit).
 
+use crate::model::validate::kind_name;
+use crate::model::{Model, load_urdf};
+use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(clap::Args, Debug)]
-pub struct Args {}
+pub struct Args {
+    /// The URDF file to read.
+    #[arg(value_name = "ROBOT.urdf")]
+    pub urdf: PathBuf,
+}
 
-pub fn run(_args: Args) -> Result<ExitCode, String> {
-    Err("not implemented yet".to_string())
+pub fn run(args: Args) -> Result<ExitCode, String> {
+    let model = load_urdf(&args.urdf).map_err(|e| e.to_string())?;
+    print!("{}", report(&model));
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The whole report as text.
+pub fn report(model: &Model) -> String {
+    let mut out = String::new();
+    // Writing to a String cannot fail.
+    let _ = write_report(model, &mut out);
+    out
+}
+
+fn write_report(model: &Model, out: &mut String) -> std::fmt::Result {
+    writeln!(out, "robot `{}` ({})", model.name, model.source)?;
+    writeln!(
+        out,
+        "{} links, {} joints, {} degrees of freedom",
+        model.links.len(),
+        model.joints.len(),
+        model.dofs.len()
+    )?;
+
+    writeln!(out, "\ntree:")?;
+    // Links are in pre-order, so a parent's depth is known before its children's.
+    let mut depth = vec![0usize; model.links.len()];
+    for (index, link) in model.links.iter().enumerate() {
+        let joint = link.parent_joint.and_then(|j| model.joints.get(j));
+        let d = joint.and_then(|j| depth.get(j.parent)).map_or(0, |d| d + 1);
+        if let Some(slot) = depth.get_mut(index) {
+            *slot = d;
+        }
+        let indent = "  ".repeat(d.min(40) + 1);
+        match joint {
+            None => writeln!(out, "{indent}{} (root)", link.name)?,
+            Some(j) => {
+                let dof = j.dof.map_or(String::new(), |d| format!(", dof {d}"));
+                writeln!(
+                    out,
+                    "{indent}{} --[{} {}{dof}]",
+                    link.name,
+                    kind_name(j.kind),
+                    j.name
+                )?;
+            }
+        }
+    }
+
+    writeln!(out, "\njoint order ({} DoF):", model.dofs.len())?;
+    for (dof, &j) in model.dofs.iter().enumerate() {
+        let Some(joint) = model.joints.get(j) else {
+            continue;
+        };
+        let limit = joint.limit.map_or("no limit".to_string(), |l| {
+            format!(
+                "limit [{}, {}] effort {} velocity {}",
+                l.lower, l.upper, l.effort, l.velocity
+            )
+        });
+        writeln!(
+            out,
+            "  {dof:>3}  {:<20} {:<10} axis {}  damping {} friction {}  {limit}",
+            joint.name,
+            kind_name(joint.kind),
+            vec3(&joint.axis),
+            joint.damping,
+            joint.friction
+        )?;
+    }
+
+    writeln!(
+        out,
+        "\nbodies (fixed joints merged; inertia about the body origin, in the body frame):"
+    )?;
+    let params = model.body_params();
+    for (dof, p) in params.iter().enumerate() {
+        let joint = model.dofs.get(dof).and_then(|&j| model.joints.get(j));
+        let joint_name = joint.map_or("?", |j| j.name.as_str());
+        let frame = joint
+            .and_then(|j| model.links.get(j.child))
+            .map_or("?", |l| l.name.as_str());
+        let members: Vec<&str> = model
+            .links
+            .iter()
+            .filter(|l| l.body == Some(dof))
+            .map(|l| l.name.as_str())
+            .collect();
+        writeln!(
+            out,
+            "  body {dof} (joint {joint_name}, frame {frame}): links {}",
+            members.join(", ")
+        )?;
+        let com = if p.mass > 0.0 {
+            vec3(&(p.first_moment / p.mass).into())
+        } else {
+            "undefined (massless)".to_string()
+        };
+        writeln!(out, "    mass {}  com {com}", p.mass)?;
+        for r in 0..3 {
+            writeln!(
+                out,
+                "    inertia [{:>13.6e} {:>13.6e} {:>13.6e}]",
+                p.inertia[(r, 0)],
+                p.inertia[(r, 1)],
+                p.inertia[(r, 2)]
+            )?;
+        }
+    }
+    let on_base: Vec<&str> = model
+        .links
+        .iter()
+        .filter(|l| l.body.is_none())
+        .map(|l| l.name.as_str())
+        .collect();
+    writeln!(out, "  fixed to the base: {}", on_base.join(", "))?;
+
+    writeln!(
+        out,
+        "\nstandard parameters (per body, about the body origin, in the body frame):"
+    )?;
+    let header: Vec<String> = [
+        "m", "m·cx", "m·cy", "m·cz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz",
+    ]
+    .iter()
+    .map(|h| format!("{h:>13}"))
+    .collect();
+    writeln!(out, "  dof {}", header.join(" "))?;
+    for (dof, p) in params.iter().enumerate() {
+        let cells: Vec<String> = p.to_array().iter().map(|v| format!("{v:>13.6e}")).collect();
+        writeln!(out, "  {dof:>3} {}", cells.join(" "))?;
+    }
+
+    writeln!(
+        out,
+        "\nframes (link pose in its body frame at q = 0: xyz, rpy):"
+    )?;
+    for (index, link) in model.links.iter().enumerate() {
+        let body = match link.body {
+            Some(d) => format!("body {d}"),
+            None => "base".to_string(),
+        };
+        let pose = model.link_pose_in_body(index);
+        let (roll, pitch, yaw) = pose.rotation.euler_angles();
+        let xyz = pose.translation.vector;
+        writeln!(
+            out,
+            "  {:<24} {:<8} xyz {}  rpy {}",
+            link.name,
+            body,
+            vec3(&[xyz.x, xyz.y, xyz.z]),
+            vec3(&[roll, pitch, yaw])
+        )?;
+    }
+
+    writeln!(out, "\nwarnings: {}", model.warnings.len())?;
+    for w in &model.warnings {
+        writeln!(out, "  warning: {}", w.message)?;
+    }
+    Ok(())
+}
+
+fn vec3(v: &[f64; 3]) -> String {
+    // Round away float noise (e.g. 1e-17 from rotations) so the output reads cleanly.
+    let clean = |x: f64| if x.abs() < 1e-12 { 0.0 } else { x };
+    format!(
+        "({}, {}, {})",
+        fmt_num(clean(v[0])),
+        fmt_num(clean(v[1])),
+        fmt_num(clean(v[2]))
+    )
+}
+
+fn fmt_num(x: f64) -> String {
+    let s = format!("{x:.6}");
+    let trimmed = s.trim_end_matches('0').trim_end_matches('.');
+    if trimmed == "-0" {
+        "0".to_string()
+    } else {
+        trimmed.to_string()
+    }
 }

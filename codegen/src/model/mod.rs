@@ -6,9 +6,52 @@
 //! the moving body each link is rigidly attached to (fixed children are merged into their parent
 //! body and remain named frames).
 //!
-//! Conventions: origin rpy is fixed-axis X-Y-Z, R = Rz(yaw)·Ry(pitch)·Rx(roll); the URDF inertia
-//! is about the COM in the inertial frame and enters the link frame as R·I·Rᵀ; moving-joint order
-//! is depth-first over the tree, siblings in file order.
+//! # Reading
+//!
+//! [`load_urdf`] / [`parse_urdf`] run three stages, each failing with a [`ModelError`] that names
+//! the file, the link or joint and the field:
+//!
+//! 1. `urdf.rs`, the only user of urdf-rs: a bounded lexical pre-scan (size, nesting depth, no
+//!    `<!DOCTYPE>`/`<!ENTITY>`, which `<inertial>` and `<limit>` elements are present), then
+//!    urdf-rs, then conversion to flat link and joint lists in file order;
+//! 2. `tree.rs`: names resolved, exactly one root (the link that is no joint's child), no cycle,
+//!    no link with two parents; links and joints ordered depth-first, indices filled;
+//! 3. `validate.rs`: every number finite and bounded, physical inertias, axes normalized,
+//!    singular mass matrices rejected, [`Warning`]s for legal but suspicious input. The rules are
+//!    listed there.
+//!
+//! # Conventions
+//!
+//! - Origin rpy is fixed-axis X-Y-Z, R = Rz(yaw)·Ry(pitch)·Rx(roll); a joint's origin is the
+//!   pose of its child link's frame in its parent link's frame at q = 0.
+//! - The URDF inertia is about the COM in the inertial frame and enters the link frame as R·I·Rᵀ.
+//! - A link without `<inertial>` has `inertial: None` (massless). A present `<inertial>` is kept
+//!   as written, even if all zero.
+//! - Axes are unit vectors in the joint frame; a moving joint without `<axis>` gets (1, 0, 0), as
+//!   URDF specifies; fixed joints always carry (1, 0, 0).
+//! - A continuous joint has one coordinate, the angle. Limits may be infinite (no bound).
+//! - The base is fixed: `links[0]` is the root. Joint order is depth-first over the tree,
+//!   siblings in file order (the order their joints appear in the file; Pinocchio sorts siblings
+//!   by name instead, so compare with it by joint name). `links` and `joints` are both in that
+//!   depth-first order; `dofs` lists the moving joints in it.
+//! - Fixed joints merge their child into the parent's body ([`Link::body`]); see
+//!   [`Model::body_params`] for the standard parameters after merging.
+//!
+//! # Not supported (rejected with an error naming the joint)
+//!
+//! - Mimic joints (`<mimic>`): a mimic couples two joint coordinates, so the moving joints would no
+//!   longer be independent degrees of freedom and every derivation (D, C, g, regressors) would
+//!   need the coupling's chain rule. Rather than silently treating the mimic joint as independent
+//!   (wrong dynamics) or as fixed (wrong kinematics), the file is rejected: remove the `<mimic>`
+//!   or replace the coupled pair by a single joint.
+//! - Floating, planar and spherical joints, and unknown joint types.
+//!
+//! # Hostile input
+//!
+//! Input is bounded before parsing (64 MiB, nesting depth 64, no DTD), so entity bombs and
+//! deeply nested XML are refused up front; all our passes are iterative and linear, so long
+//! chains (10,000 links) cost no stack; huge numbers are refused above 1e12 in magnitude, so
+//! nothing downstream overflows.
 
 /// An origin as URDF writes it: translation xyz, then fixed-axis roll-pitch-yaw.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -110,7 +153,12 @@ pub struct Model {
 }
 
 pub mod geometry;
+mod tree;
+mod urdf;
+pub mod validate;
 pub use geometry::StandardParams;
+pub use urdf::{MAX_DEPTH, MAX_INPUT_BYTES};
+pub use validate::{INERTIA_TOLERANCE, MAX_MAGNITUDE};
 
 /// Why a URDF was rejected: names the file, the link or joint and the field.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -133,9 +181,9 @@ pub fn load_urdf(path: &std::path::Path) -> Result<Model, ModelError> {
 }
 
 /// Parses and validates URDF text; `source_name` is used in messages.
-pub fn parse_urdf(_xml: &str, source_name: &str) -> Result<Model, ModelError> {
-    Err(ModelError {
-        source_name: source_name.to_string(),
-        message: "URDF reading is not implemented yet".to_string(),
-    })
+pub fn parse_urdf(xml: &str, source_name: &str) -> Result<Model, ModelError> {
+    let raw = urdf::read(xml, source_name)?;
+    let mut model = tree::build(raw, source_name)?;
+    validate::validate(&mut model)?;
+    Ok(model)
 }

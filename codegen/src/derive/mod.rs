@@ -1,0 +1,345 @@
+//! Symbolic derivation: the model as polynomials in the symbols, then Newton–Euler recursions,
+//! kinematics and Christoffel symbols over it.
+
+pub mod alg;
+pub mod functions;
+pub mod rnea;
+
+pub use functions::{Derived, Function, Inputs, derive};
+
+#[cfg(test)]
+mod tests;
+
+use crate::expr::{Graph, NumPoly, Poly};
+use crate::model::{JointKind, Model};
+use crate::spec::{Error, InertialPoly, LinkInertia, Spec, rpy_matrix};
+
+pub type M3 = [[f64; 3]; 3];
+const IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+/// A frame rigidly attached to a moving body (or to the base when `body` is `None`).
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub body: Option<usize>,
+    /// Rotation of the frame in the body frame.
+    pub r: M3,
+    /// Origin of the frame in the body frame.
+    pub p: [Poly; 3],
+}
+
+/// One degree of freedom and the fixed transform from its parent body to its joint frame.
+#[derive(Clone, Debug)]
+pub struct Dof {
+    pub name: String,
+    pub prismatic: bool,
+    /// Unit axis in the joint (= body) frame.
+    pub axis: [f64; 3],
+    /// Parent body; `None` for the base.
+    pub parent: Option<usize>,
+    /// Joint frame at q = 0 in the parent body frame.
+    pub r: M3,
+    pub p: [Poly; 3],
+    pub viscous: Poly,
+    pub coulomb: Poly,
+    pub armature: Poly,
+}
+
+/// The robot as the recursions see it: every value a polynomial in the symbols.
+#[derive(Clone, Debug)]
+pub struct SymModel {
+    pub dofs: Vec<Dof>,
+    /// Standard parameters [m, m·c, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] of each body about its frame.
+    pub bodies: Vec<[Poly; 10]>,
+    pub tip: Frame,
+    pub gravity: [f64; 3],
+    /// Whether a joint placement between bodies depends on a symbol.
+    pub symbolic_geometry: bool,
+}
+
+fn cst(g: &mut Graph, v: f64) -> Poly {
+    let n = g.constant(v);
+    Poly::from_node(g, n)
+}
+
+fn num(g: &mut Graph, p: &NumPoly) -> Poly {
+    p.to_poly(g)
+}
+
+/// Σₖ m[i][k]·v[k] for a numeric matrix and polynomial vector.
+fn mat_poly(g: &mut Graph, m: &M3, v: &[Poly; 3]) -> [Poly; 3] {
+    std::array::from_fn(|i| {
+        let mut acc = Poly::zero();
+        for (k, vk) in v.iter().enumerate() {
+            let c = g.constant(m[i][k]);
+            let term = vk.scale(c, g);
+            acc = acc.add(&term, g);
+        }
+        acc
+    })
+}
+
+fn mat_mul(a: &M3, b: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+}
+
+fn transpose(a: &M3) -> M3 {
+    std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]))
+}
+
+fn add3(g: &mut Graph, a: &[Poly; 3], b: &[Poly; 3]) -> [Poly; 3] {
+    std::array::from_fn(|i| a[i].add(&b[i], g))
+}
+
+fn compose(g: &mut Graph, f: &Frame, r: &M3, p: &[Poly; 3]) -> Frame {
+    let rotated = mat_poly(g, &f.r, p);
+    Frame {
+        body: f.body,
+        r: mat_mul(&f.r, r),
+        p: add3(g, &rotated, &f.p),
+    }
+}
+
+fn inverse(g: &mut Graph, f: &Frame) -> Frame {
+    let rt = transpose(&f.r);
+    let back = mat_poly(g, &rt, &f.p);
+    Frame {
+        body: f.body,
+        r: rt,
+        p: back.map(|x| x.neg(g)),
+    }
+}
+
+/// Symmetric 3×3 from [xx, xy, yy, xz, yz, zz] order of standard parameters 4..10.
+fn sym_from_standard(s: &[Poly; 10]) -> [[Poly; 3]; 3] {
+    [
+        [s[4].clone(), s[5].clone(), s[7].clone()],
+        [s[5].clone(), s[6].clone(), s[8].clone()],
+        [s[7].clone(), s[8].clone(), s[9].clone()],
+    ]
+}
+
+/// R·I·Rᵀ for numeric R.
+fn rotate_inertia(g: &mut Graph, r: &M3, i: &[[Poly; 3]; 3]) -> [[Poly; 3]; 3] {
+    std::array::from_fn(|a| {
+        std::array::from_fn(|b| {
+            let mut acc = Poly::zero();
+            for k in 0..3 {
+                for l in 0..3 {
+                    let c = r[a][k] * r[b][l];
+                    if c != 0.0 {
+                        let cn = g.constant(c);
+                        let term = i[k][l].scale(cn, g);
+                        acc = acc.add(&term, g);
+                    }
+                }
+            }
+            acc
+        })
+    })
+}
+
+fn pack(m: Poly, h: [Poly; 3], i: [[Poly; 3]; 3]) -> [Poly; 10] {
+    let [h0, h1, h2] = h;
+    [
+        m,
+        h0,
+        h1,
+        h2,
+        i[0][0].clone(),
+        i[0][1].clone(),
+        i[1][1].clone(),
+        i[0][2].clone(),
+        i[1][2].clone(),
+        i[2][2].clone(),
+    ]
+}
+
+fn standard_of_urdf(g: &mut Graph, ip: &InertialPoly) -> [Poly; 10] {
+    let m = num(g, &ip.mass);
+    let c: [Poly; 3] = std::array::from_fn(|k| num(g, &ip.com[k]));
+    let e: Vec<Poly> = ip.inertia.iter().map(|x| num(g, x)).collect();
+    // ixx, ixy, ixz, iyy, iyz, izz
+    let local = [
+        [e[0].clone(), e[1].clone(), e[2].clone()],
+        [e[1].clone(), e[3].clone(), e[4].clone()],
+        [e[2].clone(), e[4].clone(), e[5].clone()],
+    ];
+    let rotated = rotate_inertia(g, &rpy_matrix(ip.rpy), &local);
+    let h: [Poly; 3] = std::array::from_fn(|k| m.mul(&c[k], g));
+    let mut cc = Poly::zero();
+    for ck in &c {
+        let sq = ck.mul(ck, g);
+        cc = cc.add(&sq, g);
+    }
+    let io: [[Poly; 3]; 3] = std::array::from_fn(|a| {
+        std::array::from_fn(|b| {
+            let mut shift = if a == b { cc.clone() } else { Poly::zero() };
+            let cab = c[a].mul(&c[b], g).neg(g);
+            shift = shift.add(&cab, g);
+            let shift = shift.mul(&m, g);
+            rotated[a][b].add(&shift, g)
+        })
+    });
+    pack(m, h, io)
+}
+
+/// Standard parameters moved into a frame where the original frame sits at (r, p).
+fn transform_standard(g: &mut Graph, s: &[Poly; 10], r: &M3, p: &[Poly; 3]) -> [Poly; 10] {
+    let m = s[0].clone();
+    let y = mat_poly(g, r, &[s[1].clone(), s[2].clone(), s[3].clone()]);
+    let h: [Poly; 3] = std::array::from_fn(|k| {
+        let mp = m.mul(&p[k], g);
+        y[k].add(&mp, g)
+    });
+    let rotated = rotate_inertia(g, r, &sym_from_standard(s));
+    let mut pp = Poly::zero();
+    let mut py = Poly::zero();
+    for k in 0..3 {
+        let a = p[k].mul(&p[k], g);
+        pp = pp.add(&a, g);
+        let b = p[k].mul(&y[k], g);
+        py = py.add(&b, g);
+    }
+    let mpp = m.mul(&pp, g);
+    let two = g.constant(2.0);
+    let two_py = py.scale(two, g);
+    let diagonal = mpp.add(&two_py, g);
+    let io: [[Poly; 3]; 3] = std::array::from_fn(|a| {
+        std::array::from_fn(|b| {
+            let mut v = rotated[a][b].clone();
+            if a == b {
+                v = v.add(&diagonal, g);
+            }
+            let mpab = m.mul(&p[a], g).mul(&p[b], g);
+            let yp = y[a].mul(&p[b], g);
+            let py_ = p[a].mul(&y[b], g);
+            let off = mpab.add(&yp, g).add(&py_, g).neg(g);
+            v.add(&off, g)
+        })
+    });
+    pack(m, h, io)
+}
+
+fn origin_frame(g: &mut Graph, xyz: &[NumPoly; 3], rpy: [f64; 3]) -> (M3, [Poly; 3]) {
+    (rpy_matrix(rpy), std::array::from_fn(|k| num(g, &xyz[k])))
+}
+
+fn has_symbol(p: &[Poly; 3]) -> bool {
+    p.iter().any(|x| x.terms.keys().any(|m| !m.is_empty()))
+}
+
+impl SymModel {
+    /// Builds the symbolic model; fails when the tree and the spec disagree.
+    pub fn new(model: &Model, spec: &Spec, g: &mut Graph) -> Result<SymModel, Error> {
+        let n_links = model.links.len();
+        let zero3 = || [Poly::zero(), Poly::zero(), Poly::zero()];
+        let mut frames: Vec<Option<Frame>> = vec![None; n_links];
+        frames[0] = Some(Frame {
+            body: None,
+            r: IDENTITY,
+            p: zero3(),
+        });
+        let mut dofs: Vec<Option<Dof>> = vec![None; model.dofs.len()];
+        // Joints are in depth-first order, so a parent's frame is known before its children.
+        for (ji, joint) in model.joints.iter().enumerate() {
+            let values = &spec.joints[ji];
+            let parent = frames[joint.parent].clone().ok_or_else(|| {
+                Error::new(format!(
+                    "{}: joint {:?}: parent link is not reached from the root",
+                    model.source, joint.name
+                ))
+            })?;
+            let (r, p) = origin_frame(g, &values.xyz, values.rpy);
+            let at_joint = compose(g, &parent, &r, &p);
+            match joint.dof {
+                None => frames[joint.child] = Some(at_joint),
+                Some(d) => {
+                    let relative = if at_joint.body.is_none() && spec.base != 0 {
+                        let base = frames[spec.base]
+                            .clone()
+                            .ok_or_else(|| Error::new("base link is not reached from the root"))?;
+                        let inv = inverse(g, &base);
+                        compose(g, &inv, &at_joint.r, &at_joint.p)
+                    } else {
+                        at_joint
+                    };
+                    let axis = joint.axis;
+                    dofs[d] = Some(Dof {
+                        name: joint.name.clone(),
+                        prismatic: joint.kind == JointKind::Prismatic,
+                        axis,
+                        parent: relative.body,
+                        r: relative.r,
+                        p: relative.p,
+                        viscous: num(g, &values.viscous),
+                        coulomb: num(g, &values.coulomb),
+                        armature: num(g, &values.armature),
+                    });
+                    frames[joint.child] = Some(Frame {
+                        body: Some(d),
+                        r: IDENTITY,
+                        p: zero3(),
+                    });
+                }
+            }
+        }
+        let frames: Vec<Frame> = frames
+            .into_iter()
+            .enumerate()
+            .map(|(i, f)| {
+                f.ok_or_else(|| {
+                    Error::new(format!(
+                        "{}: link {:?} is not reached from the root",
+                        model.source, model.links[i].name
+                    ))
+                })
+            })
+            .collect::<Result<_, _>>()?;
+        let dofs: Vec<Dof> = dofs
+            .into_iter()
+            .map(|d| d.ok_or_else(|| Error::new("a degree of freedom has no joint")))
+            .collect::<Result<_, _>>()?;
+        // Only the joint placements enter the recursions as kinematics; symbols elsewhere (body
+        // inertia, the tip) keep the dynamics linear in the entries of λ.
+        let symbolic_geometry = dofs.iter().any(|d| has_symbol(&d.p));
+
+        let zero10 = || std::array::from_fn::<Poly, 10, _>(|_| Poly::zero());
+        let mut bodies: Vec<[Poly; 10]> = (0..dofs.len()).map(|_| zero10()).collect();
+        let mut add_to_body = |g: &mut Graph, frame: &Frame, local: &[Poly; 10]| {
+            if let Some(b) = frame.body {
+                let moved = transform_standard(g, local, &frame.r, &frame.p);
+                for k in 0..10 {
+                    bodies[b][k] = bodies[b][k].add(&moved[k], g);
+                }
+            }
+        };
+        for (li, inertia) in spec.links.iter().enumerate() {
+            let local = match inertia {
+                LinkInertia::Massless => continue,
+                LinkInertia::Urdf(ip) => standard_of_urdf(g, ip),
+                LinkInertia::Standard(s) => std::array::from_fn(|k| num(g, &s[k])),
+            };
+            add_to_body(g, &frames[li], &local);
+        }
+        for payload in &spec.payloads {
+            let (r, p) = origin_frame(g, &payload.xyz, payload.rpy);
+            let frame = compose(g, &frames[payload.link], &r, &p);
+            let local = standard_of_urdf(g, &payload.inertial);
+            add_to_body(g, &frame, &local);
+        }
+
+        let mut tip = frames[spec.tip].clone();
+        if tip.body.is_none() && spec.base != 0 {
+            let inv = inverse(g, &frames[spec.base]);
+            tip = compose(g, &inv, &tip.r, &tip.p);
+        }
+        let _ = cst;
+        Ok(SymModel {
+            dofs,
+            bodies,
+            tip,
+            gravity: spec.gravity,
+            symbolic_geometry,
+        })
+    }
+}

@@ -1,0 +1,223 @@
+//! The DAG evaluated directly against the numeric oracle, for every robot spec in robots/.
+
+use super::{Derived, Inputs, derive};
+use crate::numeric::{JointExtras as OracleExtras, Robot};
+use crate::spec::Spec;
+use nalgebra::{DMatrix, DVector};
+use std::path::PathBuf;
+
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+    fn vec(&mut self, n: usize, scale: f64) -> Vec<f64> {
+        (0..n).map(|_| scale * self.next()).collect()
+    }
+}
+
+pub(crate) fn robot_specs() -> Vec<PathBuf> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    let mut specs: Vec<PathBuf> = std::fs::read_dir(&root)
+        .expect("robots/ exists")
+        .filter_map(|e| e.ok().map(|e| e.path().join("robot.toml")))
+        .filter(|p| p.is_file())
+        .collect();
+    specs.sort();
+    specs
+}
+
+fn close(a: &[f64], b: &[f64], what: &str) {
+    assert_eq!(a.len(), b.len(), "{what}: length");
+    let scale = b.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        assert!(
+            (x - y).abs() <= 1e-9 * scale,
+            "{what}[{i}]: generated {x} vs oracle {y} (scale {scale})"
+        );
+    }
+}
+
+fn col_major(m: &DMatrix<f64>) -> Vec<f64> {
+    m.as_slice().to_vec()
+}
+
+fn matvec(m: &[f64], rows: usize, v: &[f64]) -> Vec<f64> {
+    (0..rows)
+        .map(|r| v.iter().enumerate().map(|(c, x)| m[c * rows + r] * x).sum())
+        .collect()
+}
+
+fn check_robot(path: &PathBuf) {
+    let (spec, model) = Spec::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let derived: Derived = derive(&model, &spec).unwrap_or_else(|e| panic!("{e}"));
+    let n = derived.n();
+    let p = derived.p();
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    for trial in 0..4 {
+        let symbols: Vec<f64> = if trial == 0 {
+            spec.nominal_symbols()
+        } else {
+            spec.symbols
+                .iter()
+                .map(|s| s.nominal * (1.0 + 0.2 * rng.next()))
+                .collect()
+        };
+        let lambda = derived
+            .eval(
+                "lambda_from_symbols",
+                &Inputs {
+                    symbols: &symbols,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+        let (applied, extras) = spec.apply(&model, &symbols).unwrap();
+        let base_rot = {
+            let r0 = Robot::new(&applied, [0.0; 3]).unwrap();
+            r0.frame_pose(&vec![0.0; n], &model.links[spec.base].name)
+                .unwrap()
+        };
+        let g_root = base_rot.rotation * nalgebra::Vector3::from(spec.gravity);
+        let oracle_extras: Vec<OracleExtras> = (0..n)
+            .map(|i| OracleExtras {
+                armature: extras.armature[i],
+                viscous: extras.viscous[i],
+                coulomb: extras.coulomb[i],
+            })
+            .collect();
+        let robot = Robot::new(&applied, g_root.into())
+            .unwrap()
+            .with_extras(&oracle_extras)
+            .unwrap();
+        let q = rng.vec(n, 2.0);
+        let qd = rng.vec(n, 1.5);
+        let u = rng.vec(n, 1.0);
+        let qd_r = rng.vec(n, 1.0);
+        let qdd_r = rng.vec(n, 1.0);
+        let inputs = Inputs {
+            q: &q,
+            qd: &qd,
+            u: &u,
+            qd_r: &qd_r,
+            qdd_r: &qdd_r,
+            lambda: &lambda,
+            symbols: &symbols,
+        };
+        let ev = |name: &str| derived.eval(name, &inputs).unwrap();
+        let name = format!("{} (trial {trial})", path.display());
+        let tau = robot.inverse_dynamics(&q, &qd, &u);
+        close(
+            &ev("inverse_dynamics"),
+            tau.as_slice(),
+            &format!("{name} inverse_dynamics"),
+        );
+        let d = robot.mass_matrix(&q);
+        close(
+            &ev("mass_matrix"),
+            &col_major(&d),
+            &format!("{name} mass_matrix"),
+        );
+        close(
+            &ev("coriolis"),
+            robot.coriolis(&q, &qd).as_slice(),
+            &format!("{name} coriolis"),
+        );
+        close(
+            &ev("gravity"),
+            robot.gravity_torque(&q).as_slice(),
+            &format!("{name} gravity"),
+        );
+        let y = ev("regressor");
+        let known = ev("known");
+        let y_l: Vec<f64> = matvec(&y, n, &lambda)
+            .iter()
+            .zip(&known)
+            .map(|(a, b)| a + b)
+            .collect();
+        close(&y_l, tau.as_slice(), &format!("{name} regressor·λ + known"));
+        // The parts.
+        let parts: Vec<f64> = ["regressor_mass", "regressor_coriolis", "regressor_gravity"]
+            .iter()
+            .map(|f| ev(f))
+            .fold(vec![0.0; n * p], |acc, m| {
+                acc.iter().zip(&m).map(|(a, b)| a + b).collect()
+            });
+        close(&parts, &y, &format!("{name} parts sum to the regressor"));
+        // Christoffel: C q̇ = Coriolis part; Slotine–Li identity.
+        let cm = ev("coriolis_matrix");
+        let friction = ev("friction");
+        let cqd: Vec<f64> = matvec(&cm, n, &qd)
+            .iter()
+            .zip(&friction)
+            .map(|(a, b)| a + b)
+            .collect();
+        close(
+            &cqd,
+            robot.coriolis(&q, &qd).as_slice(),
+            &format!("{name} coriolis_matrix·q̇ + friction"),
+        );
+        let ysl = ev("regressor_slotine_li");
+        let ksl = ev("known_slotine_li");
+        let lhs: Vec<f64> = matvec(&ysl, n, &lambda)
+            .iter()
+            .zip(&ksl)
+            .map(|(a, b)| a + b)
+            .collect();
+        let dq = d.clone() * DVector::from_column_slice(&qdd_r);
+        let cq = matvec(&cm, n, &qd_r);
+        let g = robot.gravity_torque(&q);
+        let rhs: Vec<f64> = (0..n).map(|i| dq[i] + cq[i] + friction[i] + g[i]).collect();
+        close(&lhs, &rhs, &format!("{name} Slotine–Li"));
+        // Kinematics at nominal geometry (trial 0 only: the oracle model then has nominal geometry).
+        if trial == 0 {
+            let tip_name = &model.links[spec.tip].name;
+            let pose = base_rot.inverse() * robot.frame_pose(&q, tip_name).unwrap();
+            let r = pose.rotation.to_rotation_matrix();
+            let mut want: Vec<f64> = r.matrix().as_slice().to_vec();
+            want.extend(pose.translation.vector.iter());
+            close(&ev("tip_pose"), &want, &format!("{name} tip_pose"));
+            let j = robot.frame_jacobian(&q, tip_name).unwrap();
+            let rb = base_rot.rotation.to_rotation_matrix().matrix().transpose();
+            let mut jb = j.clone();
+            for c in 0..n {
+                let lin = rb * j.fixed_view::<3, 1>(0, c);
+                let ang = rb * j.fixed_view::<3, 1>(3, c);
+                jb.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
+                jb.fixed_view_mut::<3, 1>(3, c).copy_from(&ang);
+            }
+            close(
+                &ev("tip_jacobian"),
+                &col_major(&jb),
+                &format!("{name} tip_jacobian"),
+            );
+            let acc = robot
+                .frame_acceleration(&q, &qd, &vec![0.0; n], tip_name)
+                .unwrap();
+            let lin = rb * acc.fixed_rows::<3>(0);
+            let ang = rb * acc.fixed_rows::<3>(3);
+            let want: Vec<f64> = lin.iter().chain(ang.iter()).copied().collect();
+            close(
+                &ev("tip_jacobian_dot_qd"),
+                &want,
+                &format!("{name} tip_jacobian_dot_qd"),
+            );
+        }
+    }
+}
+
+#[test]
+fn every_robot_spec_matches_the_oracle() {
+    let specs = match std::env::var("DYNREG_SPEC") {
+        Ok(one) => vec![PathBuf::from(one)],
+        Err(_) => robot_specs(),
+    };
+    assert!(!specs.is_empty());
+    for path in &specs {
+        check_robot(path);
+    }
+}

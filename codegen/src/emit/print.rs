@@ -1,0 +1,193 @@
+//! Printing one function's DAG as Rust statements with minimal parentheses.
+
+use crate::expr::{Graph, Node, NodeId, Var};
+use std::collections::HashMap;
+
+const ADD: u8 = 1;
+const MUL: u8 = 2;
+const UNARY: u8 = 3;
+const ATOM: u8 = 4;
+/// Inlined expressions deeper than this are bound to a `let`, to keep parsing shallow.
+const MAX_INLINE_DEPTH: u32 = 24;
+
+pub fn var_prefix(prefix: &str) -> String {
+    format!("{prefix}_")
+}
+
+pub fn var_name(v: Var) -> String {
+    match v {
+        Var::Sin(i) => format!("s_{i}"),
+        Var::Cos(i) => format!("c_{i}"),
+        Var::Q(i) => format!("q_{i}"),
+        Var::Qd(i) => format!("qd_{i}"),
+        Var::SignQd(i) => format!("sg_{i}"),
+        Var::U(i) => format!("u_{i}"),
+        Var::QdR(i) => format!("qdr_{i}"),
+        Var::QddR(i) => format!("qddr_{i}"),
+        Var::Lambda(i) => format!("l_{i}"),
+        Var::Symbol(i) => format!("sym_{i}"),
+    }
+}
+
+/// A Rust float literal that round-trips (shortest representation).
+pub fn float(v: f64) -> String {
+    if v.is_nan() {
+        return "f64::NAN".to_string();
+    }
+    if v.is_infinite() {
+        return if v > 0.0 {
+            "f64::INFINITY"
+        } else {
+            "f64::NEG_INFINITY"
+        }
+        .to_string();
+    }
+    let text = format!("{v:?}");
+    if text.contains(['.', 'e', 'E']) {
+        text
+    } else {
+        format!("{text}.0")
+    }
+}
+
+pub struct Body {
+    statements: String,
+    repr: HashMap<NodeId, (String, u8)>,
+    vars: Vec<Var>,
+}
+
+impl Body {
+    pub fn new(g: &Graph, outputs: &[NodeId]) -> Body {
+        let live = g.reachable(outputs);
+        let mut uses: HashMap<NodeId, usize> = HashMap::new();
+        for &o in outputs {
+            *uses.entry(o).or_default() += 1;
+        }
+        let mut vars = Vec::new();
+        for &id in &live {
+            match g.node(id) {
+                Node::Add(a, b) | Node::Mul(a, b) => {
+                    *uses.entry(a).or_default() += 1;
+                    *uses.entry(b).or_default() += 1;
+                }
+                Node::Neg(a) => *uses.entry(a).or_default() += 1,
+                Node::Var(v) => vars.push(v),
+                Node::Const(_) => {}
+            }
+        }
+        let mut repr: HashMap<NodeId, (String, u8)> = HashMap::new();
+        let mut depth: HashMap<NodeId, u32> = HashMap::new();
+        let mut inlined_neg: HashMap<NodeId, bool> = HashMap::new();
+        let mut statements = String::new();
+        let mut next_temp = 0usize;
+        for &id in &live {
+            let node = g.node(id);
+            let (text, prec, d) = match node {
+                Node::Const(bits) => {
+                    let v = f64::from_bits(bits);
+                    let prec = if v < 0.0 { UNARY } else { ATOM };
+                    (float(v), prec, 0)
+                }
+                Node::Var(v) => (var_name(v), ATOM, 0),
+                Node::Mul(a, b) => {
+                    let (ta, pa) = &repr[&a];
+                    let (tb, pb) = &repr[&b];
+                    let left = if *pa < MUL {
+                        format!("({ta})")
+                    } else {
+                        ta.clone()
+                    };
+                    let right = if *pb <= MUL {
+                        format!("({tb})")
+                    } else {
+                        tb.clone()
+                    };
+                    (
+                        format!("{left} * {right}"),
+                        MUL,
+                        1 + depth[&a].max(depth[&b]),
+                    )
+                }
+                Node::Add(a, b) => {
+                    let d = 1 + depth[&a].max(depth[&b]);
+                    let negated = |x: NodeId| -> Option<String> {
+                        match g.node(x) {
+                            Node::Neg(inner) if inlined_neg.get(&x) == Some(&true) => {
+                                let (t, p) = &repr[&inner];
+                                Some(if *p <= ADD {
+                                    format!("({t})")
+                                } else {
+                                    t.clone()
+                                })
+                            }
+                            Node::Const(bits) if f64::from_bits(bits) < 0.0 => {
+                                Some(float(-f64::from_bits(bits)))
+                            }
+                            _ => None,
+                        }
+                    };
+                    let (ta, _) = &repr[&a];
+                    let (tb, pb) = &repr[&b];
+                    if let Some(x) = negated(b) {
+                        (format!("{ta} - {x}"), ADD, d)
+                    } else if let Some(x) = negated(a) {
+                        (format!("{tb} - {x}"), ADD, d)
+                    } else {
+                        let right = if *pb <= ADD {
+                            format!("({tb})")
+                        } else {
+                            tb.clone()
+                        };
+                        (format!("{ta} + {right}"), ADD, d)
+                    }
+                }
+                Node::Neg(a) => {
+                    let (ta, pa) = &repr[&a];
+                    let inner = if *pa < ATOM {
+                        format!("({ta})")
+                    } else {
+                        ta.clone()
+                    };
+                    (format!("-{inner}"), UNARY, 1 + depth[&a])
+                }
+            };
+            let is_op = !matches!(node, Node::Const(_) | Node::Var(_));
+            let count = uses.get(&id).copied().unwrap_or(0);
+            if is_op && (count >= 2 || d > MAX_INLINE_DEPTH) {
+                let name = format!("t{next_temp}");
+                next_temp += 1;
+                statements.push_str(&format!("let {name} = {text};\n"));
+                repr.insert(id, (name, ATOM));
+                depth.insert(id, 0);
+            } else {
+                if matches!(node, Node::Neg(_)) {
+                    inlined_neg.insert(id, true);
+                }
+                repr.insert(id, (text, prec));
+                depth.insert(id, d);
+            }
+        }
+        vars.sort();
+        vars.dedup();
+        Body {
+            statements,
+            repr,
+            vars,
+        }
+    }
+
+    pub fn statements(&self) -> String {
+        self.statements.clone()
+    }
+
+    pub fn vars(&self) -> &[Var] {
+        &self.vars
+    }
+
+    pub fn output(&self, id: NodeId) -> String {
+        self.repr
+            .get(&id)
+            .map(|(t, _)| t.clone())
+            .unwrap_or_else(|| "0.0".to_string())
+    }
+}

@@ -1,0 +1,67 @@
+//! `dynreg inspect` run as a process on a good and a bad URDF.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn data(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/urdf")
+        .join(name)
+}
+
+#[test]
+fn inspect_good_file() {
+    let output = Command::new(env!("CARGO_BIN_EXE_dynreg"))
+        .arg("inspect")
+        .arg(data("two_link.urdf"))
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run dynreg: {e}"));
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for needle in [
+        "robot `two_link`",
+        "joint order (2 DoF)",
+        "upper --[revolute shoulder, dof 0]",
+        "tool --[fixed tool_joint]",
+        "body 1 (joint elbow, frame fore): links fore, tool",
+        // Body 1: 0.5 kg at x 0.2 plus 0.2 kg at x 0.4 → 0.7 kg, m·cx = 0.18.
+        "mass 0.7",
+        "1.800000e-1",
+        "standard parameters",
+        "frames",
+        "warnings: 0",
+    ] {
+        assert!(stdout.contains(needle), "missing {needle:?} in:\n{stdout}");
+    }
+    // Tree indentation grows with depth.
+    assert!(stdout.contains("\n        tool --["), "{stdout}");
+}
+
+#[test]
+fn inspect_bad_file_fails_with_message() {
+    let output = Command::new(env!("CARGO_BIN_EXE_dynreg"))
+        .arg("inspect")
+        .arg(data("zero_axis.urdf"))
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run dynreg: {e}"));
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    for needle in ["error:", "zero_axis.urdf", "joint `elbow`", "field `axis`"] {
+        assert!(stderr.contains(needle), "missing {needle:?} in: {stderr}");
+    }
+    assert!(output.stdout.is_empty());
+}
+
+#[test]
+fn inspect_missing_file_fails() {
+    let output = Command::new(env!("CARGO_BIN_EXE_dynreg"))
+        .args(["inspect", "/nonexistent/robot.urdf"])
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run dynreg: {e}"));
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("cannot read"));
+}
