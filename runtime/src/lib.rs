@@ -1,12 +1,23 @@
 //! dynreg runtime: the [`Manipulator`] trait that generated robot models implement, adaptive
 //! controllers that run on them, and (with `std`) a closed-loop simulator.
+//!
+//! - [`manipulator`]: the model interface (D, C, g, regressors, tip kinematics).
+//! - [`control`]: gains (Hurwitz-checked), LTI filters and their exact discretization,
+//!   references (joint, the paper's external input, task space via inverse kinematics), Nam's
+//!   direct adaptive controller, computed torque.
+//! - [`linalg`]: 2N×2N block matrices (exponential, characteristic polynomial, Routh–Hurwitz).
+//! - `sim` (feature `std`): plant, Dormand–Prince integrator, closed-loop runs, metrics.
 #![no_std]
 
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod control;
+pub mod linalg;
 pub mod manipulator;
 pub mod math;
+#[cfg(feature = "std")]
+pub mod sim;
 
 pub use manipulator::{Manipulator, Matrix, PhysicalParameters, Vector};
 pub use nalgebra;

@@ -30,7 +30,13 @@ pub trait Manipulator<const N: usize, const P: usize> {
     }
 
     /// Inverse dynamics τ = D(q;λ)q̈ + C(q,q̇;λ) + g(q;λ) (friction included).
-    fn inverse_dynamics(&self, q: &Vector<N>, qd: &Vector<N>, qdd: &Vector<N>, lambda: &Vector<P>) -> Vector<N>;
+    fn inverse_dynamics(
+        &self,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        qdd: &Vector<N>,
+        lambda: &Vector<P>,
+    ) -> Vector<N>;
     /// Joint-space inertia matrix D(q;λ), rotor inertia included.
     fn mass_matrix(&self, q: &Vector<N>, lambda: &Vector<P>) -> Matrix<N, N>;
     /// Coriolis, centrifugal and friction torques C(q,q̇;λ), without gravity.
@@ -54,9 +60,21 @@ pub trait Manipulator<const N: usize, const P: usize> {
 
     /// Slotine–Li regressor: D(q)q̈r + C(q,q̇)q̇r + F(q̇) + g(q) = Y·λ + `known_slotine_li`, with C the
     /// Christoffel matrix and F the friction evaluated at the measured q̇.
-    fn regressor_slotine_li(&self, q: &Vector<N>, qd: &Vector<N>, qd_r: &Vector<N>, qdd_r: &Vector<N>) -> Matrix<N, P>;
+    fn regressor_slotine_li(
+        &self,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        qd_r: &Vector<N>,
+        qdd_r: &Vector<N>,
+    ) -> Matrix<N, P>;
     /// The λ-free part of the Slotine–Li expression.
-    fn known_slotine_li(&self, q: &Vector<N>, qd: &Vector<N>, qd_r: &Vector<N>, qdd_r: &Vector<N>) -> Vector<N>;
+    fn known_slotine_li(
+        &self,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        qd_r: &Vector<N>,
+        qdd_r: &Vector<N>,
+    ) -> Vector<N>;
 
     /// Pose of the tip frame in the base frame, G(q).
     fn tip_pose(&self, q: &Vector<N>) -> Isometry3<f64>;

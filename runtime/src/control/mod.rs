@@ -1,0 +1,121 @@
+//! Controllers generic over a [`Manipulator`](crate::Manipulator): Nam's direct adaptive control
+//! and its non-adaptive baseline (computed torque), each runnable in continuous time (state and
+//! state derivative exposed for a simulator) or sampled at a fixed period.
+//!
+//! Data flow: reference ([`reference`]) → v and q_d → feedback u = K1 q + K2 q̇ + v ([`gains`]) →
+//! τ = D̂u + Ĉ + ĝ; the adaptive law filters the regressor through H ([`filters`]) and updates λ̂
+//! ([`nam`]).
+
+pub mod computed_torque;
+pub mod filters;
+pub mod gains;
+pub mod nam;
+pub mod reference;
+
+use crate::manipulator::{Matrix, Vector};
+
+/// Conditions met during one controller evaluation. All `false` is the normal case.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Status {
+    /// D̂(q) = D(q; λ̂) failed its Cholesky factorization (singular or indefinite): adaptation was
+    /// held and the torque used the fallback parameters.
+    pub mass_matrix_fallback: bool,
+    /// The reference's inverse kinematics did not converge.
+    pub reference_not_reached: bool,
+    /// The measured q or q̇ was not finite: zero torque, state held.
+    pub input_not_finite: bool,
+    /// The computed torque was not finite and was replaced (fallback, else zero).
+    pub torque_replaced: bool,
+}
+
+impl Status {
+    /// Whether no condition was met.
+    pub fn is_ok(&self) -> bool {
+        *self == Status::default()
+    }
+}
+
+/// What a controller returns at each evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlOutput<const N: usize, const P: usize> {
+    /// Joint torque τ (N).
+    pub torque: Vector<N>,
+    /// The desired joint position q_d at this time (N).
+    pub q_desired: Vector<N>,
+    /// The parameter estimate λ̂ in force (P; fixed for the baseline).
+    pub lambda_hat: Vector<P>,
+    /// What happened.
+    pub status: Status,
+}
+
+/// A controller whose state is integrated together with the plant's.
+pub trait ContinuousController<const N: usize, const P: usize> {
+    /// Number of reals in the controller state.
+    fn state_len(&self) -> usize;
+    /// Writes the initial state for a run from (q0, q̇0) at t0 into `state` (`state_len` long).
+    fn initial_state(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>, state: &mut [f64]);
+    /// Torque at (t, q, q̇, state), and the state derivative written into `derivative`.
+    fn evaluate(
+        &mut self,
+        t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        state: &[f64],
+        derivative: &mut [f64],
+    ) -> ControlOutput<N, P>;
+}
+
+/// A controller called once per sample period with the torque held in between.
+pub trait SampledController<const N: usize, const P: usize> {
+    /// The sample period h (s).
+    fn period(&self) -> f64;
+    /// Restarts from (q0, q̇0) at t0 (the first `step` does this itself when not called).
+    fn reset(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>);
+    /// The torque to hold over [t, t + h) given the measurement (q, q̇) at t.
+    fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P>;
+}
+
+/// Cholesky factor of a symmetric matrix that must be comfortably positive definite: `None` when
+/// the factorization fails or a squared pivot is below `min_pivot_ratio` × the largest diagonal.
+pub(crate) fn factor_positive_definite<const N: usize>(
+    m: &Matrix<N, N>,
+    min_pivot_ratio: f64,
+) -> Option<nalgebra::Cholesky<f64, nalgebra::Const<N>>> {
+    if !m.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let scale = m.diagonal().iter().fold(0.0_f64, |a, &x| a.max(x.abs()));
+    let ch = m.cholesky()?;
+    let l = ch.l_dirty();
+    let smallest = (0..N).fold(f64::INFINITY, |a, i| a.min(l[(i, i)] * l[(i, i)]));
+    if smallest > min_pivot_ratio * scale {
+        Some(ch)
+    } else {
+        None
+    }
+}
+
+pub(crate) fn all_finite<const R: usize, const C: usize>(m: &Matrix<R, C>) -> bool {
+    m.iter().all(|x| x.is_finite())
+}
+
+/// Copies matrices into a flat state slice, column-major each, in order; stops at the slice end.
+pub(crate) fn pack(out: &mut [f64], parts: &[&[f64]]) {
+    let mut slots = out.iter_mut();
+    for part in parts {
+        // Part first: zip must not draw a slot once the part is exhausted.
+        for (x, slot) in part.iter().zip(slots.by_ref()) {
+            *slot = *x;
+        }
+    }
+}
+
+/// Reads entries from `source` into `m`, column-major; missing entries become 0.
+pub(crate) fn unpack<const R: usize, const C: usize>(
+    m: &mut Matrix<R, C>,
+    source: &mut core::slice::Iter<'_, f64>,
+) {
+    for x in m.iter_mut() {
+        *x = source.next().copied().unwrap_or(0.0);
+    }
+}
