@@ -1,0 +1,179 @@
+#!/usr/bin/env python3
+"""Collect the timings of bench/run.sh and print the table.
+
+    python3 bench/table.py collect RUN          criterion's medians -> bench/out/dynreg.RUN.txt
+    python3 bench/table.py print ROBOT...       the table, from bench/out/{cpp,dynreg}.*.txt
+
+Every timing line is `time ROBOT FUNCTION IMPL NS` (ns per call); with several runs the table shows
+the median over runs.
+"""
+
+import json
+import os
+import statistics
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "bench" / "out"
+
+FUNCTIONS = [
+    ("sincos", "sin/cos floor", "libm sincos of every joint angle"),
+    ("id", "inverse dynamics", "rnea"),
+    ("mass", "mass matrix", "crba"),
+    ("gravity", "gravity", "computeGeneralizedGravity"),
+    ("coriolis", "Coriolis vector", "rnea, g = 0, q̈ = 0"),
+    ("regressor", "regressor", "computeJointTorqueRegressor"),
+    ("fd", "forward dynamics", "aba"),
+]
+# Required speed-up of dynreg over Pinocchio (project issue #6).
+TARGET = {"id": 5, "mass": 5, "gravity": 5, "regressor": 5}
+TARGET_SMALL = {"planar2": 10}
+CONTROLLER_TARGET_NS = 10_000
+
+
+def criterion_home():
+    home = os.environ.get("CRITERION_HOME")
+    if home:
+        return Path(home)
+    target = os.environ.get("CARGO_TARGET_DIR") or str(ROOT / "target")
+    return Path(target) / "criterion"
+
+
+def collect(run):
+    """Criterion's median per iteration divided by the states per iteration (K)."""
+    meta = {}
+    log = OUT / f"dynreg.log.{run}"
+    lines = []
+    for line in log.read_text().splitlines() if log.exists() else []:
+        if line.startswith("meta "):
+            w = line.split()
+            meta[w[1]] = dict(kv.split("=") for kv in w[3:]) | {"name": w[2]}
+            lines.append(line)
+        elif line.startswith("check ") or line.startswith("time "):
+            lines.append(line)
+    home = criterion_home()
+    for robot, m in meta.items():
+        k = int(m["K"])
+        for f in sorted(p.name for p in (home / robot).glob("*") if p.is_dir()):
+            est = home / robot / f / "new" / "estimates.json"
+            if est.exists():
+                ns = json.loads(est.read_text())["median"]["point_estimate"] / k
+                lines.append(f"time {robot} {f} dynreg {ns:.2f}")
+    (OUT / f"dynreg.{run}.txt").write_text("\n".join(lines) + "\n")
+
+
+def read_runs():
+    times, checks, meta = {}, {}, {}
+    for path in sorted(OUT.glob("cpp.*.txt")) + sorted(OUT.glob("dynreg.*.txt")):
+        for line in path.read_text().splitlines():
+            w = line.split()
+            if not w:
+                continue
+            if w[0] == "time":
+                times.setdefault((w[1], w[2], w[3]), []).append(float(w[4]))
+            elif w[0] == "check":
+                checks[(w[1], w[2], w[3])] = max(checks.get((w[1], w[2], w[3]), 0.0), float(w[4]))
+            elif w[0] == "meta":
+                meta[w[1]] = " ".join(w[2:])
+    return {k: statistics.median(v) for k, v in times.items()}, {k: len(v) for k, v in times.items()}, checks, meta
+
+
+def read_ops():
+    ops = {}
+    path = OUT / "sympy_ops.txt"
+    for line in path.read_text().splitlines() if path.exists() else []:
+        w = line.split()
+        ops[(w[0], w[1])] = f"{w[3]}/{w[5]}"
+    return ops
+
+
+def fmt_ns(x):
+    return "—" if x is None else (f"{x:.0f}" if x >= 100 else f"{x:.1f}")
+
+
+def fmt_ratio(a, b):
+    return "—" if a is None or b is None or b == 0 else f"{a / b:.1f}"
+
+
+def print_table(robots):
+    times, runs, checks, meta = read_runs()
+    ops = read_ops()
+    head = [
+        "robot", "function", "dynreg", "Pinocchio", "SymPy-C", "Pin/dyn", "SymPy/dyn",
+        "dyn/floor", "Pin/floor", "SymPy/floor", "SymPy mul/add", "target",
+    ]
+    rows = []
+    slow = []
+    for robot in robots:
+        floor_rs = times.get((robot, "sincos", "dynreg"))
+        floor_c = times.get((robot, "sincos", "c"))
+        for f, label, _ in FUNCTIONS:
+            d = times.get((robot, f, "dynreg"))
+            p = floor_c if f == "sincos" else times.get((robot, f, "pinocchio"))
+            s = floor_c if f == "sincos" else times.get((robot, f, "sympy-c"))
+            verdict = ""
+            if f != "sincos" and d is not None:
+                need = TARGET_SMALL.get(robot, 5) if f in ("id", "mass", "gravity") else TARGET.get(f)
+                bad = []
+                if need and p is not None and p / d < need:
+                    bad.append(f"<{need}x Pin")
+                if s is not None and s <= d:
+                    bad.append("not < SymPy")
+                verdict = "SLOW: " + ", ".join(bad) if bad else "ok"
+                if bad:
+                    slow.append(f"{robot} {label}: " + ", ".join(bad))
+            if f == "sincos":
+                row = [robot, label, fmt_ns(floor_rs), fmt_ns(floor_c), fmt_ns(floor_c), "", "", "1.0", "1.0", "1.0", "", ""]
+            else:
+                row = [
+                    robot, label, fmt_ns(d), fmt_ns(p), fmt_ns(s), fmt_ratio(p, d), fmt_ratio(s, d),
+                    fmt_ratio(d, floor_rs), fmt_ratio(p, floor_c), fmt_ratio(s, floor_c),
+                    ops.get((robot, {"id": "tau"}.get(f, f)), "") if f != "fd" else "", verdict,
+                ]
+            rows.append(row)
+        for (r, f, impl), d in sorted(times.items()):
+            if r != robot or impl != "dynreg" or not f.startswith("nam_step"):
+                continue
+            ok = d < CONTROLLER_TARGET_NS
+            if not ok:
+                slow.append(f"{robot} {f}: {d:.0f} ns >= {CONTROLLER_TARGET_NS} ns")
+            verdict = "ok" if ok else f"SLOW: >= {CONTROLLER_TARGET_NS / 1000:.0f} us"
+            rows.append([robot, f.replace("nam_step_", "Nam step, "), fmt_ns(d), "", "", "", "", fmt_ratio(d, floor_rs), "", "", "", verdict])
+    widths = [max(len(str(r[i])) for r in rows + [head]) for i in range(len(head))]
+    line = lambda r: "  ".join(str(x).ljust(w) if i < 2 else str(x).rjust(w) for i, (x, w) in enumerate(zip(r, widths)))
+    print("ns per call, median" + (f" of {max(runs.values())} runs" if runs and max(runs.values()) > 1 else ""))
+    print(line(head))
+    print("  ".join("-" * w for w in widths))
+    last = None
+    for r in rows:
+        if last is not None and r[0] != last:
+            print()
+        last = r[0]
+        print(line(r))
+    print()
+    for robot in robots:
+        if robot in meta:
+            print(f"dynreg model {robot}: {meta[robot]}")
+    bad_checks = [f"{k[0]} {k[1]} {k[2]}: {v:.1e}" for k, v in sorted(checks.items()) if v > 1e-6]
+    print("checks against Pinocchio: " + ("all within 1e-6" if checks and not bad_checks else "; ".join(bad_checks) or "none"))
+    if slow:
+        print("slower than target: " + "; ".join(slow))
+    elif any(k[2] == "dynreg" for k in times):
+        print("slower than target: none")
+    else:
+        print("dynreg column missing (generated crate not built; see bench/out/dynreg.log.*)")
+
+
+def main():
+    if len(sys.argv) >= 3 and sys.argv[1] == "collect":
+        collect(sys.argv[2])
+    elif len(sys.argv) >= 2 and sys.argv[1] == "print":
+        print_table(sys.argv[2:] or ["planar2", "ur5", "panda"])
+    else:
+        print(__doc__)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()
