@@ -435,6 +435,32 @@ fn unphysical_inertia() {
     ));
 }
 
+/// Real URDFs often give the base link a placeholder inertia; it never moves, so it is only a
+/// warning there, while the same inertia on a moving link stays an error.
+#[test]
+fn unphysical_inertia_fixed_to_the_world_is_a_warning() {
+    let placeholder = inertial("1", ["0", "0", "0", "0", "0", "3e-6"]);
+    let xml = format!(
+        "<robot name=\"r\"><link name=\"base\">{placeholder}</link>\
+         <link name=\"camera\">{placeholder}</link>\
+         <joint name=\"mount\" type=\"fixed\"><parent link=\"base\"/><child link=\"camera\"/></joint>\
+         {}<link name=\"arm\">{}</link></robot>",
+        revolute("shoulder", "base", "arm", ""),
+        unit_inertial()
+    );
+    let model = expect_ok(&xml);
+    expect_warning(
+        &model,
+        &["link `base`", "triangle inequality", "fixed to the world"],
+    );
+    expect_warning(
+        &model,
+        &["link `camera`", "triangle inequality", "fixed to the world"],
+    );
+    let xml = one_joint(&placeholder, "");
+    expect_error(&xml, "moving.urdf", &["link `arm`", "triangle inequality"]);
+}
+
 #[test]
 fn limits() {
     let xml = one_joint(unit_inertial(), "")

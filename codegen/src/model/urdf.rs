@@ -37,6 +37,31 @@ struct ScannedJoint {
 struct Scan {
     link_has_inertial: Vec<bool>,
     joints: Vec<ScannedJoint>,
+    /// Byte ranges of elements the dynamics never read (a link's `<visual>` and `<collision>`,
+    /// top-level `<gazebo>`, `<transmission>`, `<material>`, ...), removed before urdf-rs sees
+    /// the text, so that a simulator extension or a mesh without a file name cannot make a
+    /// correct kinematic and inertial description unreadable.
+    ignored: Vec<(usize, usize)>,
+}
+
+/// Top-level elements kept for urdf-rs: everything else is ignored.
+const KEPT_TOP_LEVEL: [&str; 2] = ["link", "joint"];
+/// Elements inside `<link>` that are ignored.
+const IGNORED_IN_LINK: [&str; 2] = ["visual", "collision"];
+
+/// `xml` without the ignored ranges (sorted and disjoint).
+fn without_ranges<'a>(xml: &'a str, ranges: &[(usize, usize)]) -> std::borrow::Cow<'a, str> {
+    if ranges.is_empty() {
+        return std::borrow::Cow::Borrowed(xml);
+    }
+    let mut kept = String::with_capacity(xml.len());
+    let mut from = 0;
+    for &(start, end) in ranges {
+        kept.push_str(xml.get(from..start).unwrap_or(""));
+        from = end;
+    }
+    kept.push_str(xml.get(from..).unwrap_or(""));
+    std::borrow::Cow::Owned(kept)
 }
 
 /// Parses URDF text into the flat link and joint lists, in file order.
@@ -47,8 +72,9 @@ pub(crate) fn read(xml: &str, source: &str) -> Result<RawRobot, ModelError> {
             check_kind_name(kind, scanned.name.as_deref().unwrap_or("?"), source)?;
         }
     }
+    let kinematic_xml = without_ranges(xml, &scan.ignored);
     // The XML layers below urdf-rs are not ours; contain any panic they might raise.
-    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(xml));
+    let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(&kinematic_xml));
     let robot = match parsed {
         Ok(Ok(robot)) => robot,
         Ok(Err(e)) => {
@@ -255,6 +281,8 @@ fn prescan(xml: &str, source: &str) -> Result<Scan, ModelError> {
     let mut depth: usize = 0;
     // The top-level <link> or <joint> being scanned, for messages.
     let mut owner: (&str, &str) = ("robot", "");
+    // Start and depth of the ignored element being skipped.
+    let mut ignoring: Option<(usize, usize)> = None;
     let mut pos = 0;
     while let Some(offset) = bytes.get(pos..).and_then(|rest| memchr(b'<', rest)) {
         let start = pos + offset;
@@ -273,14 +301,35 @@ fn prescan(xml: &str, source: &str) -> Result<Scan, ModelError> {
                 stack.truncate(depth);
             }
             pos = skip_past(bytes, start + 2, b">");
+            if let Some((from, at_depth)) = ignoring
+                && depth == at_depth
+            {
+                scan.ignored.push((from, pos));
+                ignoring = None;
+            }
         } else {
             let tag = read_start_tag(xml, start + 1);
             pos = tag.end;
             let local = tag.name.rsplit(':').next().unwrap_or(tag.name);
+            let ignored = ignoring.is_none()
+                && match depth {
+                    1 => !KEPT_TOP_LEVEL.contains(&local),
+                    2 => stack.get(1) == Some(&"link") && IGNORED_IN_LINK.contains(&local),
+                    _ => false,
+                };
+            if ignored {
+                if tag.self_closing {
+                    scan.ignored.push((start, pos));
+                } else {
+                    ignoring = Some((start, depth));
+                }
+            }
             if depth == 1 && (local == "link" || local == "joint") {
                 owner = (local, tag.attr("name").unwrap_or("?"));
             }
-            check_vectors(&tag, local, owner, source)?;
+            if ignoring.is_none() && !ignored {
+                check_vectors(&tag, local, owner, source)?;
+            }
             match (depth, local) {
                 (1, "link") => scan.link_has_inertial.push(false),
                 (1, "joint") => scan.joints.push(ScannedJoint {
@@ -468,6 +517,36 @@ mod tests {
         assert!(scan.joints[0].has_limit);
         assert_eq!(scan.joints[1].name.as_deref(), Some("k"));
         assert!(!scan.joints[1].has_limit);
+    }
+
+    #[test]
+    fn geometry_and_extensions_are_ignored() {
+        let xml = r#"<robot name="r">
+            <material name="m"/>
+            <link name="a"><visual><geometry><mesh/></geometry><origin xyz="x"/></visual>
+              <inertial><mass value="1"/>
+              <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial><collision/></link>
+            <gazebo reference="a"><sensor><frame>child</frame></sensor></gazebo>
+            <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
+            <link name="b"/>
+        </robot>"#;
+        let scan = prescan(xml, "t.urdf").unwrap();
+        let kept = without_ranges(xml, &scan.ignored);
+        for gone in [
+            "material",
+            "visual",
+            "mesh",
+            "collision",
+            "gazebo",
+            "sensor",
+        ] {
+            assert!(!kept.contains(gone), "{gone} left in {kept}");
+        }
+        for staying in ["<inertial>", "<joint name=\"j\"", "<link name=\"b\"/>"] {
+            assert!(kept.contains(staying), "{staying} missing from {kept}");
+        }
+        let robot = read(xml, "t.urdf").unwrap();
+        assert_eq!(robot.links.len(), 2);
     }
 
     #[test]

@@ -16,7 +16,8 @@
 //! - inertia not positive semi-definite (a principal moment below −tol): **error**, values given;
 //! - principal moments violating the triangle inequality (one exceeds the sum of the other two
 //!   by more than tol): **error**, values given. tol = 1e-6 × the largest |entry|, so inertias
-//!   rounded to a few digits in real URDFs pass;
+//!   rounded to a few digits in real URDFs pass. On a link fixed to the world (the root and
+//!   links merged into it) both are **warnings** instead: its inertia never enters the dynamics;
 //! - `mass` 0 with a non-zero inertia: **warning** (physically impossible, dynamically harmless).
 //!
 //! Joints:
@@ -101,7 +102,8 @@ pub(crate) fn validate(model: &mut Model) -> Result<(), ModelError> {
     let mut warnings = Vec::new();
     for link in &model.links {
         if let Some(inertial) = &link.inertial {
-            check_inertial(inertial, &link.name, &source, &mut warnings)?;
+            let fixed_to_world = link.body.is_none();
+            check_inertial(inertial, &link.name, fixed_to_world, &source, &mut warnings)?;
         }
     }
     for joint in &mut model.joints {
@@ -229,6 +231,7 @@ fn check_origin(
 fn check_inertial(
     i: &Inertial,
     link: &str,
+    fixed_to_world: bool,
     source: &str,
     warnings: &mut Vec<Warning>,
 ) -> Result<(), ModelError> {
@@ -261,25 +264,31 @@ fn check_inertial(
         .fold(0.0f64, |m, v| m.max(v.abs()));
     let tol = INERTIA_TOLERANCE * scale;
     let [a, b, c] = symmetric_eigenvalues([i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz]);
+    let mut problem = None;
     if a < -tol {
-        return Err(e(
-            "inertial inertia",
-            &format!(
-                "not positive semi-definite: principal moments {a:.6e}, {b:.6e}, {c:.6e} \
-                 (ixx {} ixy {} ixz {} iyy {} iyz {} izz {})",
-                i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz
-            ),
+        problem = Some(format!(
+            "not positive semi-definite: principal moments {a:.6e}, {b:.6e}, {c:.6e} \
+             (ixx {} ixy {} ixz {} iyy {} iyz {} izz {})",
+            i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz
+        ));
+    } else if c > a + b + tol {
+        // a ≤ b ≤ c: the triangle inequality can only fail for the largest.
+        problem = Some(format!(
+            "principal moments {a:.6e}, {b:.6e}, {c:.6e} violate the triangle inequality \
+             ({c:.6e} > {a:.6e} + {b:.6e}): no rigid body has this inertia"
         ));
     }
-    // a ≤ b ≤ c: the triangle inequality can only fail for the largest.
-    if c > a + b + tol {
-        return Err(e(
-            "inertial inertia",
-            &format!(
-                "principal moments {a:.6e}, {b:.6e}, {c:.6e} violate the triangle inequality \
-                 ({c:.6e} > {a:.6e} + {b:.6e}): no rigid body has this inertia"
+    match problem {
+        // A link fixed to the world never moves, so its inertia cannot enter the dynamics:
+        // real URDFs often carry placeholder inertias there, which are not worth rejecting.
+        Some(message) if fixed_to_world => warnings.push(Warning {
+            message: format!(
+                "link `{link}`: field `inertial inertia`: {message}; ignored, because the link \
+                 is fixed to the world"
             ),
-        ));
+        }),
+        Some(message) => return Err(e("inertial inertia", &message)),
+        None => {}
     }
     if i.mass == 0.0 && scale > 0.0 {
         warnings.push(Warning {

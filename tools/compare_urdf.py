@@ -1,0 +1,103 @@
+#!/usr/bin/env python3
+"""Compare `dynreg eval` with Pinocchio on any fixed-base URDF.
+
+Usage (from the repo root, after `cargo build --release -p dynreg-codegen`):
+    python3 tools/compare_urdf.py ROBOT.urdf [ROBOT.urdf ...]
+
+For each file: draws 5 random states, evaluates M, c, g, tau, Y and the pose and Jacobian of
+every link with both tools (joints matched by name), and prints the worst relative difference.
+Exits non-zero when any file differs by more than 1e-9 (relative to the largest entry) or when
+dynreg rejects a file Pinocchio accepts, printing dynreg's message.
+"""
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from pinocchio_fixtures import sample, to_pin_q, urdf_tree  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+DYNREG = Path(os.environ.get("DYNREG", ROOT / "target" / "release" / "dynreg"))
+TOL = 1e-9
+
+
+def rel(a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    scale = max(1.0, float(np.max(np.abs(b))) if b.size else 1.0)
+    return float(np.max(np.abs(a - b))) / scale if a.size else 0.0
+
+
+def compare(path):
+    joints, links = urdf_tree(path)
+    model = pin.buildModelFromUrdf(str(path))
+    data = model.createData()
+    n = len(joints)
+    jids = [model.getJointId(j["name"]) for j in joints]
+    perm = [model.idx_vs[jid] for jid in jids]
+    cols = [10 * (jid - 1) + k for jid in jids for k in range(10)]
+    rng = np.random.default_rng(zlib.crc32(str(path).encode()))
+    states = [sample(rng, joints) for _ in range(5)]
+    worst = {}
+    for link in links:
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump({"points": [{"q": list(q), "v": list(v), "a": list(a)} for q, v, a in states]}, f)
+        run = subprocess.run([str(DYNREG), "eval", str(path), "--points", f.name, "--frame", link],
+                             capture_output=True, text=True)
+        Path(f.name).unlink()
+        if run.returncode != 0:
+            return f"dynreg rejected it: {run.stderr.strip()}"
+        ours = json.loads(run.stdout)
+        fid = model.getFrameId(link, pin.FrameType.BODY)
+        for (q, v, a), pt in zip(states, ours["points"]):
+            qp = to_pin_q(model, joints, jids, q)
+            vp, ap = np.zeros(n), np.zeros(n)
+            vp[perm], ap[perm] = v, a
+            tau = pin.rnea(model, data, qp, vp, ap)[perm]
+            g = pin.computeGeneralizedGravity(model, data, qp)[perm]
+            c = pin.rnea(model, data, qp, vp, np.zeros(n))[perm] - g
+            M = pin.crba(model, data, qp)
+            M = (np.triu(M) + np.triu(M, 1).T)[np.ix_(perm, perm)]
+            Y = pin.computeJointTorqueRegressor(model, data, qp, vp, ap)[perm][:, cols]
+            pin.computeJointJacobians(model, data, qp)
+            pin.updateFramePlacements(model, data)
+            J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, perm]
+            pairs = {"M": (pt["M"], M), "c": (pt["c"], c), "g": (pt["g"], g), "tau": (pt["tau"], tau),
+                     "Y": (pt["Y"], Y), "p": (pt["fk"]["p"], data.oMf[fid].translation),
+                     "R": (pt["fk"]["R"], data.oMf[fid].rotation), "J": (pt["J"], J)}
+            for key, (x, y) in pairs.items():
+                worst[key] = max(worst.get(key, 0.0), rel(x, y))
+    return worst
+
+
+def main():
+    paths = [Path(p) for p in sys.argv[1:]]
+    if not paths:
+        sys.exit(__doc__)
+    failed = False
+    for path in paths:
+        try:
+            result = compare(path)
+        except Exception as error:  # Pinocchio or our tree walk refused the file
+            print(f"{path}: skipped ({error})")
+            continue
+        if isinstance(result, str):
+            print(f"{path}: {result}")
+            failed = True
+            continue
+        bad = {k: v for k, v in result.items() if v > TOL}
+        summary = " ".join(f"{k} {v:.1e}" for k, v in result.items())
+        print(f"{path}: {'DIFFERS' if bad else 'ok'}  {summary}")
+        failed |= bool(bad)
+    sys.exit(1 if failed else 0)
+
+
+if __name__ == "__main__":
+    main()
