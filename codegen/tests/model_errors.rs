@@ -433,6 +433,15 @@ fn unphysical_inertia() {
         &inertial("1", ["1", "0", "0", "1", "0", "2.0000001"]),
         "",
     ));
+    // Zero up to rounding (a real URDF writes 1e-20 off-diagonal entries on a zero inertia).
+    expect_ok(&one_joint(
+        &inertial("1", ["0", "0", "1.3e-20", "0", "0", "0"]),
+        "",
+    ));
+    expect_ok(&one_joint(
+        &inertial("1", ["-1e-20", "0", "0", "1e-20", "0", "1e-20"]),
+        "",
+    ));
 }
 
 /// Real URDFs often give the base link a placeholder inertia; it never moves, so it is only a

@@ -158,7 +158,7 @@ mod urdf;
 pub mod validate;
 pub use geometry::StandardParams;
 pub use urdf::{MAX_DEPTH, MAX_INPUT_BYTES};
-pub use validate::{INERTIA_TOLERANCE, MAX_MAGNITUDE};
+pub use validate::{INERTIA_TOLERANCE, INERTIA_TOLERANCE_FLOOR, MAX_MAGNITUDE};
 
 /// Why a URDF was rejected: names the file, the link or joint and the field.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -12,11 +12,11 @@
 //!
 //! Links (`<inertial>`):
 //! - negative `mass`: **error**;
-//! - negative diagonal `inertia` entry (ixx, iyy, izz): **error**;
+//! - negative diagonal `inertia` entry (ixx, iyy, izz) beyond tol (below): **error**;
 //! - inertia not positive semi-definite (a principal moment below −tol): **error**, values given;
 //! - principal moments violating the triangle inequality (one exceeds the sum of the other two
-//!   by more than tol): **error**, values given. tol = 1e-6 × the largest |entry|, so inertias
-//!   rounded to a few digits in real URDFs pass. On a link fixed to the world (the root and
+//!   by more than tol): **error**, values given. tol = 1e-6 × the largest |entry| + 1e-12 kg·m²,
+//!   so inertias rounded to a few digits, or zero up to rounding, in real URDFs pass. On a link fixed to the world (the root and
 //!   links merged into it) both are **warnings** instead: its inertia never enters the dynamics;
 //! - `mass` 0 with a non-zero inertia: **warning** (physically impossible, dynamically harmless).
 //!
@@ -54,6 +54,9 @@ use super::{Inertial, JointKind, Model, ModelError, Origin, Warning};
 pub const MAX_MAGNITUDE: f64 = 1e12;
 /// Relative tolerance of the inertia checks (positive semi-definiteness, triangle inequality).
 pub const INERTIA_TOLERANCE: f64 = 1e-6;
+/// Absolute floor of the inertia checks' tolerance (kg·m²): far below any physical link (a 1 g
+/// bead of 1 mm radius has 4e-10), so inertias that are zero up to rounding (1e-20) pass.
+pub const INERTIA_TOLERANCE_FLOOR: f64 = 1e-12;
 
 /// An error about one field of one link or joint: "`kind` `name`: field `field`: message".
 pub(crate) fn field_error(
@@ -251,18 +254,18 @@ fn check_inertial(
     if i.mass < 0.0 {
         return Err(e("inertial mass", &format!("negative mass {}", i.mass)));
     }
+    let scale = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz]
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let tol = INERTIA_TOLERANCE * scale + INERTIA_TOLERANCE_FLOOR;
     for (field, v) in [("ixx", i.ixx), ("iyy", i.iyy), ("izz", i.izz)] {
-        if v < 0.0 {
+        if v < -tol {
             return Err(e(
                 &format!("inertial inertia {field}"),
                 &format!("negative diagonal inertia {v}"),
             ));
         }
     }
-    let scale = [i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz]
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.abs()));
-    let tol = INERTIA_TOLERANCE * scale;
     let [a, b, c] = symmetric_eigenvalues([i.ixx, i.iyy, i.izz, i.ixy, i.ixz, i.iyz]);
     let mut problem = None;
     if a < -tol {
