@@ -1,20 +1,25 @@
 //! Reproduces §5 of Nam's paper: the planar arm with and without adaptation, 20 s.
 //!
 //! `cargo run --release --example paper [-- --out DIR]` writes adaptive.csv, nonadaptive.csv and
-//! SVG figures to DIR (default out/paper) and prints a table of metrics.
+//! SVG figures (fig3–fig6, lambda.svg, error.svg) to DIR (default out/paper) and prints a table
+//! of metrics.
 
 use dynreg::control::nam::{AdaptationForm, DiscreteUpdate};
 use dynreg::sim::{self, Run};
-use dynreg_examples::scenario::{self, paper_arm};
 use dynreg_examples::svg::{self, Plot, Series};
-use std::path::PathBuf;
+use dynreg_examples::{metrics_header, metrics_row, scenario};
+use std::path::{Path, PathBuf};
 
-fn out_dir() -> PathBuf {
-    let args: Vec<String> = std::env::args().collect();
-    args.iter()
-        .position(|a| a == "--out")
-        .and_then(|i| args.get(i + 1))
-        .map_or_else(|| PathBuf::from("out/paper"), PathBuf::from)
+fn out_dir() -> Result<PathBuf, String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.as_slice() {
+        [] => Ok(PathBuf::from("out/paper")),
+        [flag, dir] if flag == "--out" => Ok(PathBuf::from(dir)),
+        _ => Err(format!(
+            "usage: paper [--out DIR] (got {:?})",
+            args.join(" ")
+        )),
+    }
 }
 
 fn series<const P: usize>(
@@ -25,7 +30,7 @@ fn series<const P: usize>(
 }
 
 fn trajectory_figure(
-    dir: &std::path::Path,
+    dir: &Path,
     file: &str,
     title: &str,
     run: &Run<2, 2>,
@@ -41,13 +46,13 @@ fn trajectory_figure(
         },
         &[
             Series {
-                label: "model trajectory r",
+                label: "model trajectory r = G(q_d)",
                 points: series(run, |r| r.r[axis]),
                 color: "black",
                 dotted: true,
             },
             Series {
-                label: "system trajectory z",
+                label: "system trajectory z = G(q)",
                 points: series(run, |r| r.z[axis]),
                 color: "#1f77b4",
                 dotted: false,
@@ -57,85 +62,69 @@ fn trajectory_figure(
     std::fs::write(dir.join(file), doc)
 }
 
-fn row<const P: usize>(label: &str, run: &Run<2, P>, truth: Option<&dynreg::Vector<P>>) {
-    let w = |a, b| sim::window(&run.records, a, b, truth);
-    let (all, early, late) = (w(0.0, 20.0), w(0.0, 5.0), w(15.0, 20.0));
-    let pe = all
-        .final_parameter_error
-        .map_or_else(|| "-".to_string(), |e| format!("{e:.3e}"));
-    println!(
-        "{label:<34} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10.3e} {:>10} {:>9.1} {:>6}",
-        early.task_rms,
-        late.task_rms,
-        late.task_max,
-        late.joint_rms,
-        run.records.last().map_or(0.0, |r| r.task_error()),
-        pe,
-        all.peak_torque,
-        all.flagged
-    );
-}
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let dir = out_dir();
+    let dir = out_dir()?;
     std::fs::create_dir_all(&dir)?;
     let config = scenario::paper_sim_config();
-    let adaptive = scenario::adaptive(paper_arm(), AdaptationForm::Direct, &config)?;
-    let riccati = scenario::adaptive(paper_arm(), AdaptationForm::Riccati, &config)?;
-    let baseline = scenario::nonadaptive(paper_arm(), &config)?;
+    let adaptive = scenario::adaptive(AdaptationForm::Direct, &config)?;
+    let riccati = scenario::adaptive(AdaptationForm::Riccati, &config)?;
+    let baseline = scenario::nonadaptive(&config)?;
     let sampled_1ms =
-        scenario::adaptive_sampled(paper_arm(), 1e-3, DiscreteUpdate::Implicit, &config)?;
-    let sampled_10ms =
-        scenario::adaptive_sampled(paper_arm(), 1e-2, DiscreteUpdate::Implicit, &config)?;
+        scenario::adaptive_sampled(scenario::KAPPA, 1e-3, DiscreteUpdate::Implicit, &config)?;
+    let sampled_5ms =
+        scenario::adaptive_sampled(scenario::KAPPA, 5e-3, DiscreteUpdate::Implicit, &config)?;
+    let euler_5ms =
+        scenario::adaptive_sampled(scenario::KAPPA, 5e-3, DiscreteUpdate::ForwardEuler, &config)?;
 
     scenario::write_csv(&dir.join("adaptive.csv"), &adaptive)?;
     scenario::write_csv(&dir.join("nonadaptive.csv"), &baseline)?;
-    trajectory_figure(
-        &dir,
-        "fig3_adaptive_x.svg",
-        "Figure 3: x of the adaptive system and the model",
-        &adaptive,
-        0,
-    )?;
-    trajectory_figure(
-        &dir,
-        "fig4_adaptive_y.svg",
-        "Figure 4: y of the adaptive system and the model",
-        &adaptive,
-        1,
-    )?;
-    trajectory_figure(
-        &dir,
-        "fig5_nonadaptive_x.svg",
-        "Figure 5: x of the non-adaptive system and the model",
-        &baseline,
-        0,
-    )?;
-    trajectory_figure(
-        &dir,
-        "fig6_nonadaptive_y.svg",
-        "Figure 6: y of the non-adaptive system and the model",
-        &baseline,
-        1,
-    )?;
+    let figures = [
+        (
+            "fig3_adaptive_x.svg",
+            "Figure 3: x of the adaptive system and the model",
+            &adaptive,
+            0,
+        ),
+        (
+            "fig4_adaptive_y.svg",
+            "Figure 4: y of the adaptive system and the model",
+            &adaptive,
+            1,
+        ),
+        (
+            "fig5_nonadaptive_x.svg",
+            "Figure 5: x of the non-adaptive system and the model",
+            &baseline,
+            0,
+        ),
+        (
+            "fig6_nonadaptive_y.svg",
+            "Figure 6: y of the non-adaptive system and the model",
+            &baseline,
+            1,
+        ),
+    ];
+    for (file, title, run, axis) in figures {
+        trajectory_figure(&dir, file, title, run, axis)?;
+    }
     std::fs::write(
         dir.join("lambda.svg"),
         svg::render(
             &Plot {
-                title: "Parameter estimates (truth I2 = 3.5, m2 = 32)",
+                title: "Parameter estimates, adaptive run (truth I2 = 3.5, m2 = 32)",
                 x_label: "t (s)",
                 y_label: "estimate",
                 log_y: false,
             },
             &[
                 Series {
-                    label: "I2 estimate",
+                    label: "I2 estimate (kg m^2)",
                     points: series(&adaptive, |r| r.lambda_hat[0]),
                     color: "#d62728",
                     dotted: false,
                 },
                 Series {
-                    label: "m2 estimate",
+                    label: "m2 estimate (kg)",
                     points: series(&adaptive, |r| r.lambda_hat[1]),
                     color: "#1f77b4",
                     dotted: false,
@@ -143,6 +132,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ],
         ),
     )?;
+    let e0 = adaptive.records.first().map_or(1.0, |r| r.task_error());
     std::fs::write(
         dir.join("error.svg"),
         svg::render(
@@ -166,8 +156,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     dotted: false,
                 },
                 Series {
-                    label: "1.2 e^-t",
-                    points: series(&adaptive, |r| 1.2 * (-r.t).exp()),
+                    label: "|z(0) - r(0)| e^-t",
+                    points: series(&adaptive, |r| e0 * (-r.t).exp()),
                     color: "gray",
                     dotted: true,
                 },
@@ -175,86 +165,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
     )?;
 
-    let truth = dynreg::Vector::<2>::new(3.5, 32.0);
+    let truth = scenario::paper_truth();
     println!(
-        "Paper, SPEC §5: planar2, 20 s, K = [-2 0 -2 0; 0 -2 0 -2], kappa = 1000, delta0 = 1e-3"
+        "Nam, section 5: planar2, 20 s, K = [-2 0 -2 0; 0 -2 0 -2], kappa = 1000, delta0 = 1e-3,"
     );
+    println!("truth [I2, m2] = [3.5, 32], initial estimate [3, 30], q(0) = [pi/4, pi/3]");
+    println!("{}", metrics_header());
+    let error = |run: &Run<2, 2>| run.records.last().map(|r| (r.lambda_hat - truth).norm());
+    let runs = [
+        ("adaptive (direct, 3.10)", &adaptive),
+        ("adaptive (R-ODE, 3.11-3.14)", &riccati),
+        ("non-adaptive (computed torque)", &baseline),
+        ("adaptive sampled 1 ms, implicit", &sampled_1ms),
+        ("adaptive sampled 5 ms, implicit", &sampled_5ms),
+        ("adaptive sampled 5 ms, forward Euler", &euler_5ms),
+    ];
+    for (label, run) in runs {
+        println!("{}", metrics_row(label, run, error(run)));
+    }
     println!(
-        "{:<34} {:>10} {:>10} {:>10} {:>10} {:>10} {:>10} {:>9} {:>6}",
-        "run",
-        "rms 0-5",
-        "rms 15-20",
-        "max 15-20",
-        "q rms15-20",
-        "err(20)",
-        "|dlambda|",
-        "peak tau",
-        "flags"
-    );
-    row("adaptive (direct 3.10)", &adaptive, Some(&truth));
-    row("adaptive (Riccati 3.11-3.14)", &riccati, Some(&truth));
-    row("non-adaptive (computed torque)", &baseline, Some(&truth));
-    row(
-        "adaptive sampled h=1ms implicit",
-        &sampled_1ms,
-        Some(&truth),
-    );
-    row(
-        "adaptive sampled h=10ms implicit",
-        &sampled_10ms,
-        Some(&truth),
+        "(|z - r| in m: rms/max over the window; q rms in rad; err(end) = |z - r| at 20 s; \
+         |dlam| = |lambda_hat(20) - truth|; peak |tau_i| in N m; D fallb = samples where D-hat failed to factor)"
     );
     if let Some(last) = adaptive.records.last() {
         println!(
-            "final estimate (direct): I2 = {:.6}, m2 = {:.6}",
-            last.lambda_hat[0], last.lambda_hat[1]
+            "final estimate (direct): I2 = {:.6}, m2 = {:.6}; |z(0) - r(0)| = {e0:.4} m, \
+             |z(0) - r(0)| e^-20 = {:.2e} m",
+            last.lambda_hat[0],
+            last.lambda_hat[1],
+            e0 * (-20.0_f64).exp()
         );
     }
-    println!(
-        "(errors in m: rms/max of |z - r| over windows; q rms in rad; |dlambda| = |lambda_hat(20) - lambda_true|)"
-    );
     println!("integrator (adaptive, direct): {:?}", adaptive.stats);
-
-    println!();
-    println!(
-        "Point-mass payload (2 kg at l2), not in the paper: truth in standard parameters (32, 8.5, 5.375)"
-    );
-    let payload_cfg = scenario::paper_sim_config();
-    for kappa in [1000.0, 10.0] {
-        let run = scenario::payload_two_parameter(kappa, None, &payload_cfg)?;
-        row(&format!("2-param, kappa={kappa}, no remedy"), &run, None);
-        let first_fallback = run
-            .records
-            .iter()
-            .find(|r| r.status.mass_matrix_fallback)
-            .map(|r| r.t);
-        println!(
-            "  first singular D-hat at t = {first_fallback:?}; final estimate {:?}",
-            run.records.last().map(|r| r.lambda_hat.as_slice().to_vec())
-        );
-        let boxed = scenario::payload_two_parameter(
-            kappa,
-            Some((
-                dynreg::Vector::<2>::new(0.1, 1.0),
-                dynreg::Vector::<2>::new(50.0, 100.0),
-            )),
-            &payload_cfg,
-        )?;
-        row(
-            &format!("2-param, kappa={kappa}, box projection"),
-            &boxed,
-            None,
-        );
-    }
-    let std_truth = dynreg_examples::planar2_closed_form::Planar2Standard::with_tip_mass(2.0);
-    for kappa in [1.0, 10.0, 1000.0] {
-        let run = scenario::payload_standard(kappa, &payload_cfg)?;
-        row(
-            &format!("3 std params, kappa={kappa}"),
-            &run,
-            Some(&std_truth),
-        );
-    }
     println!("wrote {}", dir.display());
     Ok(())
 }

@@ -1,7 +1,7 @@
-//! Shared helpers for the examples: the closed-form planar arm, the paper's scenario, CSV and SVG
-//! output.
+//! Shared helpers for the examples: the paper's scenario and the payload case on the generated
+//! planar arms, CSV and SVG output.
 
-pub mod planar2_closed_form;
+pub mod compare;
 pub mod scenario;
 pub mod svg;
 
@@ -23,4 +23,48 @@ pub fn lambda_by_name<M: Manipulator<N, P>, const N: usize, const P: usize>(
         lambda[i] = value;
     }
     Ok(lambda)
+}
+
+/// Header of the table that [`metrics_row`] fills.
+pub fn metrics_header() -> String {
+    format!(
+        "{:<36} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>6}",
+        "run",
+        "rms 0-5",
+        "rms last5",
+        "max last5",
+        "q rms l5",
+        "err(end)",
+        "|dlam|",
+        "peak tau",
+        "D fallb"
+    )
+}
+
+/// One line of metrics of a planar run ending at T: RMS of ‖z − r‖ over 0–5 s and over the last
+/// 5 s, its max over the last 5 s, RMS of ‖q − q_d‖ over the last 5 s, ‖z − r‖ at T,
+/// `parameter_error` (or "-"), the peak |τᵢ| and the number of samples where D̂ failed to factor.
+pub fn metrics_row<const P: usize>(
+    label: &str,
+    run: &dynreg::sim::Run<2, P>,
+    parameter_error: Option<f64>,
+) -> String {
+    let w = |a, b| dynreg::sim::window(&run.records, a, b, None);
+    let end = run.records.last().map_or(0.0, |r| r.t);
+    let (all, early, late) = (w(0.0, end), w(0.0, 5.0), w(end - 5.0, end));
+    let pe = parameter_error.map_or_else(|| "-".to_string(), |e| format!("{e:.2e}"));
+    format!(
+        "{label:<36} {:>9.3e} {:>9.3e} {:>9.3e} {:>9.3e} {:>9.3e} {:>9} {:>8.1} {:>6}",
+        early.task_rms,
+        late.task_rms,
+        late.task_max,
+        late.joint_rms,
+        run.records.last().map_or(f64::NAN, |r| r.task_error()),
+        pe,
+        all.peak_torque,
+        run.records
+            .iter()
+            .filter(|r| r.status.mass_matrix_fallback)
+            .count()
+    )
 }

@@ -33,6 +33,24 @@ const RIGHT: f64 = 20.0;
 const TOP: f64 = 40.0;
 const BOTTOM: f64 = 50.0;
 
+/// Text with the XML special characters escaped.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// A tick label with as many decimals as the tick spacing needs (no 0.30000000000000004).
+fn tick_label(t: f64, ticks: &[f64]) -> String {
+    let step = match ticks {
+        [a, b, ..] => (b - a).abs(),
+        _ => 1.0,
+    };
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
+    format!("{t:.decimals$}")
+}
+
 fn nice_ticks(lo: f64, hi: f64) -> Vec<f64> {
     let span = (hi - lo).max(1e-12);
     let raw = span / 6.0;
@@ -103,7 +121,7 @@ pub fn render(plot: &Plot<'_>, series: &[Series<'_>]) -> String {
         s,
         r#"<text x="{}" y="22" text-anchor="middle" font-size="14">{}</text>"#,
         W / 2.0,
-        plot.title
+        escape(plot.title)
     );
     let _ = writeln!(
         s,
@@ -111,8 +129,10 @@ pub fn render(plot: &Plot<'_>, series: &[Series<'_>]) -> String {
         W - LEFT - RIGHT,
         H - TOP - BOTTOM
     );
-    for t in nice_ticks(x0, x1) {
+    let x_ticks = nice_ticks(x0, x1);
+    for &t in &x_ticks {
         let x = sx(t);
+        let t = tick_label(t, &x_ticks);
         let _ = writeln!(
             s,
             r##"<line x1="{x:.2}" y1="{}" x2="{x:.2}" y2="{TOP}" stroke="#ddd"/><text x="{x:.2}" y="{}" text-anchor="middle">{t}</text>"##,
@@ -125,12 +145,12 @@ pub fn render(plot: &Plot<'_>, series: &[Series<'_>]) -> String {
     } else {
         nice_ticks(y0, y1)
     };
-    for t in y_ticks {
+    for &t in &y_ticks {
         let y = sy(t);
         let label = if plot.log_y {
             format!("1e{t}")
         } else {
-            format!("{t}")
+            tick_label(t, &y_ticks)
         };
         let _ = writeln!(
             s,
@@ -145,14 +165,14 @@ pub fn render(plot: &Plot<'_>, series: &[Series<'_>]) -> String {
         r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
         W / 2.0,
         H - 12.0,
-        plot.x_label
+        escape(plot.x_label)
     );
     let _ = writeln!(
         s,
         r#"<text x="16" y="{}" text-anchor="middle" transform="rotate(-90 16 {})">{}</text>"#,
         H / 2.0,
         H / 2.0,
-        plot.y_label
+        escape(plot.y_label)
     );
     for (i, (ser, p)) in series.iter().zip(&pts).enumerate() {
         let mut d = String::new();
@@ -184,9 +204,60 @@ pub fn render(plot: &Plot<'_>, series: &[Series<'_>]) -> String {
             ser.color,
             lx + 30.0,
             ly + 4.0,
-            ser.label
+            escape(ser.label)
         );
     }
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_path_per_series_escaped_text_and_clean_tick_labels() {
+        let doc = render(
+            &Plot {
+                title: "a < b & c",
+                x_label: "t (s)",
+                y_label: "y",
+                log_y: false,
+            },
+            &[
+                Series {
+                    label: "solid",
+                    points: (0..=10).map(|k| (k as f64 * 0.1, k as f64 * 0.3)).collect(),
+                    color: "black",
+                    dotted: false,
+                },
+                Series {
+                    label: "dotted",
+                    points: vec![(0.0, 1.0), (1.0, 2.0)],
+                    color: "red",
+                    dotted: true,
+                },
+            ],
+        );
+        assert!(doc.starts_with("<svg") && doc.trim_end().ends_with("</svg>"));
+        assert_eq!(doc.matches("<path ").count(), 2);
+        assert!(doc.contains("a &lt; b &amp; c"));
+        assert!(!doc.contains("0000000"), "tick labels carry rounding noise");
+        let log = render(
+            &Plot {
+                title: "log",
+                x_label: "t",
+                y_label: "e",
+                log_y: true,
+            },
+            &[Series {
+                label: "decay",
+                points: vec![(0.0, 1.0), (1.0, 1e-3), (2.0, 0.0)],
+                color: "blue",
+                dotted: false,
+            }],
+        );
+        // Non-positive values are dropped on a log axis; decades are labelled.
+        assert!(log.contains(">1e-3<") && log.contains(">1e0<"));
+    }
 }

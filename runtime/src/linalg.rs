@@ -234,3 +234,127 @@ pub fn is_hurwitz_polynomial(coefficients: &[f64], degree: usize) -> bool {
     }
     true
 }
+
+/// Schur–Cohn test: whether every root of Σ cₖ zᵏ (ascending coefficients, degree `degree`) lies
+/// strictly inside the unit circle: p is Schur stable iff |c₀| < |cₙ| and the reduced polynomial
+/// (cₙ p(z) − c₀ p*(z))/z of degree n − 1 is Schur stable, p*(z) = zⁿ p(1/z) the reversed one.
+pub fn is_schur_polynomial(coefficients: &[f64], degree: usize) -> bool {
+    if degree > MAX_ORDER || coefficients.len() <= degree {
+        return false;
+    }
+    let mut a = [0.0; MAX_ORDER + 1];
+    a[..=degree].copy_from_slice(&coefficients[..=degree]);
+    if !a.iter().all(|x| x.is_finite()) {
+        return false;
+    }
+    let mut n = degree;
+    while n > 0 {
+        let (lead, constant) = (a[n], a[0]);
+        if constant.abs() >= lead.abs() * (1.0 - 1e-12) {
+            return false;
+        }
+        let mut reduced = [0.0; MAX_ORDER + 1];
+        for i in 1..=n {
+            reduced[i - 1] = lead * a[i] - constant * a[n - i];
+        }
+        n -= 1;
+        // Rescale so repeated products neither overflow nor underflow.
+        let scale = reduced[..=n].iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        if !(scale > 0.0 && scale.is_finite()) {
+            return false;
+        }
+        for (dst, src) in a.iter_mut().zip(reduced.iter()) {
+            *dst = src / scale;
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::manipulator::Matrix;
+
+    fn scalar(k1: f64, k2: f64) -> Block2<1> {
+        Block2::companion(&Matrix::<1, 1>::new(k1), &Matrix::<1, 1>::new(k2))
+    }
+
+    fn dense(b: &Block2<1>) -> nalgebra::Matrix2<f64> {
+        nalgebra::Matrix2::new(b.b11[0], b.b12[0], b.b21[0], b.b22[0])
+    }
+
+    #[test]
+    fn exponential_and_integral_match_sylvester_closed_form() {
+        // s² + 3s + 2 = (s + 1)(s + 2): eigenvalues a = −1, b = −2.
+        let acl = scalar(-2.0, -3.0);
+        let a_m = dense(&acl);
+        let (a, b) = (-1.0_f64, -2.0_f64);
+        let i = nalgebra::Matrix2::identity();
+        for h in [1e-3, 0.1, 1.0, 7.5] {
+            let (phi, gamma) = exp_and_integral(&acl, h);
+            let pa = (a_m - i * b) / (a - b);
+            let pb = (a_m - i * a) / (b - a);
+            let exp = pa * (a * h).exp() + pb * (b * h).exp();
+            let int = pa * (((a * h).exp() - 1.0) / a) + pb * (((b * h).exp() - 1.0) / b);
+            assert!(
+                (dense(&phi) - exp).norm() < 1e-13 * (1.0 + exp.norm()),
+                "h = {h}"
+            );
+            assert!(
+                (dense(&gamma) - int).norm() < 1e-13 * (1.0 + int.norm()),
+                "h = {h}"
+            );
+        }
+    }
+
+    #[test]
+    fn characteristic_polynomial_of_the_paper_loop() {
+        let k = Matrix::<2, 2>::identity() * -2.0;
+        let c = characteristic_polynomial(&Block2::companion(&k, &k)).unwrap();
+        // (s² + 2s + 2)² = s⁴ + 4s³ + 8s² + 8s + 4.
+        for (got, want) in c[..5].iter().zip([4.0, 8.0, 8.0, 4.0, 1.0]) {
+            assert!((got - want).abs() < 1e-12, "{:?}", &c[..5]);
+        }
+    }
+
+    #[test]
+    fn routh_hurwitz_decides_stability() {
+        assert!(is_hurwitz_polynomial(&[4.0, 8.0, 8.0, 4.0, 1.0], 4));
+        assert!(is_hurwitz_polynomial(&[2.0, 3.0, 1.0], 2));
+        // s² − s + 2: right half plane; s² + 1: on the imaginary axis; s³ + s² + s + 1 = (s + 1)(s² + 1).
+        assert!(!is_hurwitz_polynomial(&[2.0, -1.0, 1.0], 2));
+        assert!(!is_hurwitz_polynomial(&[1.0, 0.0, 1.0], 2));
+        assert!(!is_hurwitz_polynomial(&[1.0, 1.0, 1.0, 1.0], 3));
+        // (s + 1)³ is Hurwitz, (s − 0.1)(s + 1)² is not.
+        assert!(is_hurwitz_polynomial(&[1.0, 3.0, 3.0, 1.0], 3));
+        assert!(!is_hurwitz_polynomial(&[-0.1, 0.8, 1.9, 1.0], 3));
+        assert!(!is_hurwitz_polynomial(&[f64::NAN, 1.0, 1.0], 2));
+    }
+
+    #[test]
+    fn schur_cohn_decides_stability() {
+        // (z − 0.9)², (z − 0.5)(z + 0.7) inside; (z − 1.1)(z − 0.5) outside; z² + 1 on the circle.
+        assert!(is_schur_polynomial(&[0.81, -1.8, 1.0], 2));
+        assert!(is_schur_polynomial(&[-0.35, 0.2, 1.0], 2));
+        assert!(!is_schur_polynomial(&[0.55, -1.6, 1.0], 2));
+        assert!(!is_schur_polynomial(&[1.0, 0.0, 1.0], 2));
+        // Degree 4: (z² − 1.8z + 0.81)(z² + 0.25) inside, (z² − 1.8z + 0.81)(z² + 1.21) not.
+        let mul = |p: [f64; 3], q: [f64; 3]| {
+            let mut r = [0.0; 5];
+            for i in 0..3 {
+                for j in 0..3 {
+                    r[i + j] += p[i] * q[j];
+                }
+            }
+            r
+        };
+        assert!(is_schur_polynomial(
+            &mul([0.81, -1.8, 1.0], [0.25, 0.0, 1.0]),
+            4
+        ));
+        assert!(!is_schur_polynomial(
+            &mul([0.81, -1.8, 1.0], [1.21, 0.0, 1.0]),
+            4
+        ));
+    }
+}

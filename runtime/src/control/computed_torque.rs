@@ -38,9 +38,12 @@ where
         }
     }
 
-    /// The same controller sampled at period `h`; `None` for an invalid period.
+    /// The same controller sampled at period `h`; `None` for an invalid period or one too long
+    /// for the sampled loop to be stable. The q_d filter of the paper's reference form is
+    /// discretized as the sampled loop ([`DiscreteFilter::sampled_loop`]), like the sampled
+    /// [`Nam`](crate::control::nam::Nam), so both follow the same model trajectory.
     pub fn sampled(mut self, h: f64) -> Option<Self> {
-        self.filter = Some(DiscreteFilter::new(&self.gains, h)?);
+        self.filter = Some(DiscreteFilter::sampled_loop(&self.gains, h)?);
         Some(self)
     }
 

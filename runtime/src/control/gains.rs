@@ -104,3 +104,78 @@ impl<const N: usize> Gains<N> {
         qdd - self.k2 * qd - self.k1 * q
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Independent check: the largest real part of the eigenvalues of the dense 4×4 Acl.
+    fn max_real_part(k1: &Matrix<2, 2>, k2: &Matrix<2, 2>) -> f64 {
+        let mut a = nalgebra::Matrix4::<f64>::zeros();
+        for i in 0..2 {
+            a[(i, i + 2)] = 1.0;
+            for j in 0..2 {
+                a[(i + 2, j)] = k1[(i, j)];
+                a[(i + 2, j + 2)] = k2[(i, j)];
+            }
+        }
+        a.complex_eigenvalues()
+            .iter()
+            .map(|z| z.re)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    #[test]
+    fn paper_gain_is_accepted() {
+        let g = Gains::<2>::from_row_major(&[-2.0, 0.0, -2.0, 0.0, 0.0, -2.0, 0.0, -2.0]).unwrap();
+        assert_eq!(*g.k1(), Matrix::<2, 2>::identity() * -2.0);
+        assert_eq!(*g.k2(), Matrix::<2, 2>::identity() * -2.0);
+    }
+
+    #[test]
+    fn unstable_marginal_and_malformed_gains_are_refused() {
+        let i = Matrix::<2, 2>::identity();
+        assert_eq!(Gains::new(i * 2.0, i * -2.0), Err(GainError::NotHurwitz));
+        assert_eq!(Gains::new(i * -2.0, i * 0.0), Err(GainError::NotHurwitz));
+        assert_eq!(Gains::new(i * 0.0, i * -2.0), Err(GainError::NotHurwitz));
+        assert_eq!(Gains::new(i * f64::NAN, i), Err(GainError::NonFinite));
+        assert_eq!(
+            Gains::<2>::from_row_major(&[-2.0, 0.0, -2.0]),
+            Err(GainError::WrongLength)
+        );
+        assert!(Gains::<2>::decoupled(3.0, 0.7).is_ok());
+    }
+
+    #[test]
+    fn coupled_gains_agree_with_eigenvalues() {
+        // A deterministic spread of coupled gains, stable and unstable, compared with the
+        // eigenvalues of the dense closed-loop matrix.
+        let mut seed = 0x2545_F491_4F6C_DD1D_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 8.0 - 5.0
+        };
+        let (mut stable, mut unstable) = (0, 0);
+        for _ in 0..400 {
+            let k1 = Matrix::<2, 2>::from_fn(|_, _| next());
+            let k2 = Matrix::<2, 2>::from_fn(|_, _| next());
+            let re = max_real_part(&k1, &k2);
+            if re.abs() < 1e-6 {
+                continue;
+            }
+            let accepted = Gains::new(k1, k2).is_ok();
+            assert_eq!(accepted, re < 0.0, "K1 = {k1}, K2 = {k2}, max Re = {re}");
+            if accepted {
+                stable += 1;
+            } else {
+                unstable += 1;
+            }
+        }
+        assert!(
+            stable > 20 && unstable > 20,
+            "{stable} stable, {unstable} unstable"
+        );
+    }
+}

@@ -2,19 +2,24 @@
 //! and its non-adaptive baseline (computed torque), each runnable in continuous time (state and
 //! state derivative exposed for a simulator) or sampled at a fixed period.
 //!
-//! Data flow: reference ([`reference`]) → v and q_d → feedback u = K1 q + K2 q̇ + v ([`gains`]) →
-//! τ = D̂u + Ĉ + ĝ; the adaptive law filters the regressor through H ([`filters`]) and updates λ̂
-//! ([`nam`]).
+//! Data flow: reference ([`reference`](mod@reference)) → v and q_d → feedback
+//! u = K1 q + K2 q̇ + v ([`gains`]) → τ = D̂u + Ĉ + ĝ; the adaptive law filters the regressor
+//! through H ([`filters`]) and updates λ̂ ([`nam`]); [`robust`] holds the optional modifications
+//! every adaptive law applies.
 
+pub mod composite;
 pub mod computed_torque;
 pub mod filters;
 pub mod gains;
 pub mod nam;
 pub mod reference;
+pub mod robust;
+pub mod slotine_li;
 
 use crate::manipulator::{Matrix, Vector};
 
-/// Conditions met during one controller evaluation. All `false` is the normal case.
+/// Conditions met during one controller evaluation. All `false` is the normal case. Build one
+/// as `Status { field: true, ..Status::default() }`: fields may be added.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Status {
     /// D̂(q) = D(q; λ̂) failed its Cholesky factorization (singular or indefinite): adaptation was
@@ -24,8 +29,12 @@ pub struct Status {
     pub reference_not_reached: bool,
     /// The measured q or q̇ was not finite: zero torque, state held.
     pub input_not_finite: bool,
-    /// The computed torque was not finite and was replaced (fallback, else zero).
+    /// The computed torque was not finite and was replaced by zero.
     pub torque_replaced: bool,
+    /// A projection of the law's [`Modifications`](robust::Modifications) changed dλ̂/dt or λ̂.
+    pub adaptation_projected: bool,
+    /// The modifications' saturation clipped the torque.
+    pub torque_saturated: bool,
 }
 
 impl Status {

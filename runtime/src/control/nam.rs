@@ -1,27 +1,50 @@
 //! K. Nam's direct adaptive controller (SPEC.md §3–4).
 //!
-//! τ = D̂(q)u + Ĉ(q,q̇) + ĝ(q) with D̂, Ĉ, ĝ the model at λ̂; u = K1 q + K2 q̇ + v.
-//! Ψ̄ = D̂⁻¹ W(q, q̇, u) with W the model's `regressor`. Filters (all through H):
-//! χ = [χq; χv] (2N×P), χ̇q = χv, χ̇v = K1χq + K2χv + Ψ̄; χ̃ (2N), driven by Ψ̄λ̂; the free
-//! response x_f (2N) from x(0); in the paper's reference form the desired q_d = H_t(v_ext) (2N).
-//! With H = χq: ε = Hλ̂ − χ̃q, ξ = q − q_d + ε − x_f,q and dλ̂/dt = −κ Hᵀ(HHᵀ + δ0 I)⁻¹ξ.
+//! Control: τ = D̂(q)u + Ĉ(q,q̇) + ĝ(q) with D̂, Ĉ, ĝ the model at λ̂, u = K1 q + K2 q̇ + v, and
+//! v = H_t⁻¹(q_d) from the [`Reference`].
 //!
-//! Singular or indefinite D̂ (Cholesky fails or a squared pivot falls below
-//! `min_pivot_ratio` × max diag): the status says so, dλ̂/dt is held at zero, and D, C, g, Ψ̄ are
-//! evaluated at the fallback parameters (continuous time: `NamConfig::fallback_lambda`; sampled:
-//! the last λ̂ whose D̂ factored, initially the fallback) — never NaN, and the torque is that of
-//! computed torque at a physical parameter set.
+//! Adaptation, with Ψ̄ = D̂⁻¹ W(q, q̇, u) (W the model's `regressor`) and every filter the
+//! closed loop H(s) = (s²I − K2 s − K1)⁻¹:
+//!
+//! - χ = [χq; χv] (2N×P): χ̇q = χv, χ̇v = K1χq + K2χv + Ψ̄, χ(0) = 0; H = H_t(Ψ̄) = χq;
+//! - χ̃ (2N): the same filter driven by Ψ̄λ̂;
+//! - the free response x_f (2N) of x(0) − x_d(0) (x_d(0) = 0 in the paper's form, where q_d is
+//!   the zero-state response to v), so that on the perturbed linear model ξ = H·(λ̂ − λ) exactly;
+//!   when the modifications' saturation clips τ, x_f is also driven by the defect
+//!   u_eff − u = D̂⁻¹(τ_clipped − τ), which keeps that identity under saturation;
+//! - in the paper's form ([`Desired::Input`](crate::control::reference::Desired)) q_d = H_t(v)
+//!   is itself a filter state (2N);
+//! - ε = Hλ̂ − χ̃q, ξ = q − q_d + ε − x_f,q, and dλ̂/dt = −κ Hᵀ(HHᵀ + δ0 I)⁻¹ξ (3.10), or the
+//!   equivalent R-ODE (3.11)–(3.14) with R(0) = I/δ0 and Ṙ = −R(Φ + Φᵀ)R, Φ = χv Hᵀ.
+//!
+//! Two ways to run it: [`Nam`] implements [`ContinuousController`] (state and state derivative,
+//! integrated together with the plant); [`SampledNam`] implements [`SampledController`] (the
+//! filters advance by their exact zero-order-hold discretization, λ̂ by a [`DiscreteUpdate`]).
+//!
+//! Optional [`Modifications`] (projection, σ-modification, dead zone, saturation) act on the rate
+//! (continuous) or the new estimate (sampled); `None` leaves the law exactly as above.
+//!
+//! Singular or indefinite D̂ (its Cholesky factorization fails, or a squared pivot falls below
+//! `min_pivot_ratio` × its largest diagonal entry): [`Status::mass_matrix_fallback`] is set,
+//! adaptation is held (dλ̂/dt = 0, or the sampled update is refused), and D, C, g and Ψ̄ are
+//! evaluated at a physical parameter set instead — continuous time: `fallback_lambda`; sampled:
+//! the last λ̂ whose D̂ factored at the measured q (initially `fallback_lambda`). The torque is then
+//! that of computed torque at those parameters: finite and bounded. A non-finite measurement gives
+//! zero torque with [`Status::input_not_finite`] and leaves the state unchanged.
+//!
+//! Nothing here allocates or panics.
 
 use crate::control::filters::{self, DiscreteFilter};
 use crate::control::gains::Gains;
-use crate::control::reference::{self, Reference, ReferenceStatus};
+use crate::control::reference::{self, Desired, Reference, ReferenceStatus, Resolved};
+use crate::control::robust::{ModificationError, Modifications};
 use crate::control::{self as ctl, ContinuousController, ControlOutput, SampledController, Status};
 use crate::manipulator::{Manipulator, Matrix, Vector};
 
 /// How dλ̂/dt is computed in continuous time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AdaptationForm {
-    /// (3.10): (HHᵀ + δ0 I)⁻¹ by a Cholesky solve at every evaluation.
+    /// (3.10): (HHᵀ + δ0 I)⁻¹ξ by a Cholesky solve at every evaluation.
     Direct,
     /// (3.11)–(3.14): R = (HHᵀ + δ0 I)⁻¹ carried as a state, Ṙ = −R(Φ + Φᵀ)R, R(0) = I/δ0,
     /// Φ = χv Hᵀ.
@@ -31,12 +54,27 @@ pub enum AdaptationForm {
 /// How λ̂ is advanced over one sample period h in sampled-data operation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DiscreteUpdate {
-    /// λ̂ ← λ̂ − κh HᵀRξ (unstable once κh·‖HᵀRH‖ > 2, e.g. κ = 1000 and h > 2 ms).
+    /// λ̂ ← λ̂ − κh HᵀRξ. On the linear model (ξ = HΔλ) it multiplies the error along each right
+    /// singular vector of H (singular value σ) by 1 − κh·σ²/(σ² + δ0): unstable once that
+    /// factor passes −1, i.e. for κh > 2 as soon as σ² ≫ δ0 (κ = 1000: h > 2 ms).
     ForwardEuler,
-    /// Backward Euler of the law, closed form since ξ is affine in λ̂ with slope H:
-    /// (I + κh HᵀRH)Δ = −κh HᵀRξ, λ̂ ← λ̂ + Δ. Stable for every κh > 0 (a contraction of the
-    /// error component HΔλ).
+    /// Backward Euler of the law, in closed form because ξ is affine in λ̂ with slope H:
+    /// (I + κh HᵀRH)Δ = −κh HᵀRξ, λ̂ ← λ̂ + Δ. On the linear model the error becomes
+    /// (I + κh HᵀRH)⁻¹Δλ: a factor 1/(1 + κh·σ²/(σ² + δ0)) ∈ (0, 1] per direction, for every
+    /// κh > 0.
     Implicit,
+}
+
+/// How the sampled controller's filters (χ, χ̃, the free response, q_d) are discretized.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Discretization {
+    /// Exact for the loop the sampled controller closes: the double integrator under a zero-order
+    /// hold with u = K x_k + v_k held ([`DiscreteFilter::sampled_loop`]). Refused when that loop is
+    /// unstable (h too long for K).
+    #[default]
+    SampledLoop,
+    /// Exact for the continuous filter H with its input held ([`DiscreteFilter::new`]).
+    HeldInput,
 }
 
 /// Why a configuration was refused.
@@ -46,30 +84,33 @@ pub enum ConfigError {
     Kappa,
     /// δ0 must be finite and > 0.
     Delta0,
-    /// λ̂(0), the fallback or the bounds contain a non-finite value, or a lower bound exceeds an
-    /// upper one.
+    /// λ̂(0) or the fallback contains a non-finite value, or `min_pivot_ratio` is not finite and
+    /// ≥ 0.
     Parameters,
     /// The sample period must be finite and > 0.
     Period,
+    /// The modifications were refused.
+    Modifications(ModificationError),
 }
 
 impl core::fmt::Display for ConfigError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(match self {
-            ConfigError::Kappa => "kappa must be finite and non-negative",
-            ConfigError::Delta0 => "delta0 must be finite and positive",
-            ConfigError::Parameters => {
-                "parameter vectors must be finite with lower <= upper bounds"
-            }
-            ConfigError::Period => "sample period must be finite and positive",
-        })
+        match self {
+            ConfigError::Kappa => f.write_str("kappa must be finite and non-negative"),
+            ConfigError::Delta0 => f.write_str("delta0 must be finite and positive"),
+            ConfigError::Parameters => f.write_str(
+                "lambda0 and fallback_lambda must be finite, min_pivot_ratio finite and >= 0",
+            ),
+            ConfigError::Period => f.write_str("sample period must be finite and positive"),
+            ConfigError::Modifications(e) => write!(f, "modifications: {e}"),
+        }
     }
 }
 
 /// Configuration of [`Nam`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NamConfig<const N: usize, const P: usize> {
-    /// K = [K1 K2].
+    /// K = [K1 K2] (Hurwitz-checked when built).
     pub gains: Gains<N>,
     /// Adaptation gain κ (1/s); 0 turns adaptation off.
     pub kappa: f64,
@@ -79,17 +120,17 @@ pub struct NamConfig<const N: usize, const P: usize> {
     pub lambda0: Vector<P>,
     /// Continuous-time form of the law.
     pub form: AdaptationForm,
-    /// Parameters used when D̂ fails to factor (P); should be physical. Default λ̂(0).
+    /// Parameters the torque uses while D̂ fails to factor (P); should be physical. Default λ̂(0).
     pub fallback_lambda: Vector<P>,
-    /// Optional box [lower, upper] that λ̂ is projected onto (a remedy that keeps D̂ positive
-    /// definite when the box holds only physical values).
-    pub bounds: Option<(Vector<P>, Vector<P>)>,
     /// D̂ counts as singular when a squared Cholesky pivot is below this × its largest diagonal.
     pub min_pivot_ratio: f64,
+    /// Robust modifications of the update and the torque; `None` is the paper's law.
+    pub modifications: Option<Modifications<N, P>>,
 }
 
 impl<const N: usize, const P: usize> NamConfig<N, P> {
-    /// The paper's law with δ0 = 1e-3, the direct form, fallback λ̂(0), no bounds.
+    /// The paper's law: δ0 = 1e-3, the direct form, fallback λ̂(0), pivot ratio 1e-9, no
+    /// modifications.
     pub fn new(gains: Gains<N>, kappa: f64, lambda0: Vector<P>) -> Self {
         Self {
             gains,
@@ -98,8 +139,8 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
             lambda0,
             form: AdaptationForm::Direct,
             fallback_lambda: lambda0,
-            bounds: None,
             min_pivot_ratio: 1e-9,
+            modifications: None,
         }
     }
 
@@ -110,17 +151,15 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
         if !(self.delta0.is_finite() && self.delta0 > 0.0) {
             return Err(ConfigError::Delta0);
         }
-        let finite = |v: &Vector<P>| v.iter().all(|x| x.is_finite());
-        if !(finite(&self.lambda0)
-            && finite(&self.fallback_lambda)
-            && self.min_pivot_ratio.is_finite())
+        if !(ctl::all_finite(&self.lambda0)
+            && ctl::all_finite(&self.fallback_lambda)
+            && self.min_pivot_ratio.is_finite()
+            && self.min_pivot_ratio >= 0.0)
         {
             return Err(ConfigError::Parameters);
         }
-        if let Some((lo, hi)) = &self.bounds
-            && !(finite(lo) && finite(hi) && lo.iter().zip(hi.iter()).all(|(a, b)| a <= b))
-        {
-            return Err(ConfigError::Parameters);
+        if let Some(m) = &self.modifications {
+            m.validate().map_err(ConfigError::Modifications)?;
         }
         Ok(())
     }
@@ -140,15 +179,15 @@ pub struct NamState<const N: usize, const P: usize> {
     pub chit_q: Vector<N>,
     /// χ̃v (N).
     pub chit_v: Vector<N>,
-    /// Free response C e^{Acl t} x(0): position part (N).
+    /// Free response C e^{Acl t}(x(0) − x_d(0)): position part (N).
     pub free_q: Vector<N>,
     /// Free response, velocity part (N).
     pub free_v: Vector<N>,
-    /// q_d = H_t(v_ext) in the paper's reference form (N); zero otherwise.
+    /// q_d = H_t(v) in the paper's reference form (N); unused (zero) otherwise.
     pub ref_q: Vector<N>,
     /// Its derivative (N).
     pub ref_v: Vector<N>,
-    /// R = (HHᵀ + δ0 I)⁻¹ (N×N), integrated in the Riccati form.
+    /// R = (HHᵀ + δ0 I)⁻¹ (N×N), integrated in the Riccati form (otherwise it stays I/δ0).
     pub r: Matrix<N, N>,
 }
 
@@ -156,19 +195,20 @@ impl<const N: usize, const P: usize> NamState<N, P> {
     /// Number of reals in the flat state: P + 2NP + 6N + N².
     pub const LEN: usize = P + 2 * N * P + 6 * N + N * N;
 
-    /// The state at the start of a run from x(0) = (q0, q̇0).
-    pub fn initial(lambda0: &Vector<P>, delta0: f64, q0: &Vector<N>, qd0: &Vector<N>) -> Self {
+    /// The state at the start of a run whose initial tracking error is x(0) − x_d(0) =
+    /// (`q_error`, `qd_error`).
+    pub fn initial(
+        lambda0: &Vector<P>,
+        delta0: f64,
+        q_error: &Vector<N>,
+        qd_error: &Vector<N>,
+    ) -> Self {
         Self {
-            lambda: *lambda0,
-            chi_q: Matrix::zeros(),
-            chi_v: Matrix::zeros(),
-            chit_q: Vector::zeros(),
-            chit_v: Vector::zeros(),
-            free_q: *q0,
-            free_v: *qd0,
-            ref_q: Vector::zeros(),
-            ref_v: Vector::zeros(),
             r: Matrix::identity() / delta0,
+            lambda: *lambda0,
+            free_q: *q_error,
+            free_v: *qd_error,
+            ..Self::zeros()
         }
     }
 
@@ -188,7 +228,8 @@ impl<const N: usize, const P: usize> NamState<N, P> {
         }
     }
 
-    /// Writes the flat form (fields in declaration order, matrices column-major) into `out`.
+    /// Writes the flat form (fields in declaration order, matrices column-major) into `out`;
+    /// writing stops at the end of `out`.
     pub fn write(&self, out: &mut [f64]) {
         ctl::pack(
             out,
@@ -224,9 +265,14 @@ impl<const N: usize, const P: usize> NamState<N, P> {
         s
     }
 
-    /// The augmented error ξ = q − q_d + Hλ̂ − χ̃q − x_f,q given the measured q and q_d (N).
+    /// ε = Hλ̂ − χ̃q (3.6)/(4.21) (N).
+    pub fn epsilon(&self) -> Vector<N> {
+        self.chi_q * self.lambda - self.chit_q
+    }
+
+    /// ξ = q − q_d + ε − x_f,q (3.8) for the measured q and the desired q_d (N).
     pub fn xi(&self, q: &Vector<N>, q_desired: &Vector<N>) -> Vector<N> {
-        q - q_desired + self.chi_q * self.lambda - self.chit_q - self.free_q
+        q - q_desired + self.epsilon() - self.free_q
     }
 }
 
@@ -239,10 +285,42 @@ pub struct NamEvaluation<const N: usize, const P: usize> {
     pub psi: Matrix<N, P>,
     /// u = Kx + v (N).
     pub u: Vector<N>,
-    /// ξ (N).
+    /// ξ at the λ̂ in force before this evaluation (N).
     pub xi: Vector<N>,
-    /// Input of the q_d filter (v_ext in the paper's form, else 0) (N).
+    /// Input of the q_d filter (v in the paper's form, else 0) (N).
     pub reference_input: Vector<N>,
+    /// u_eff − u when the modifications' saturation clipped τ (N); the input of the
+    /// free-response filter. Zero otherwise.
+    pub saturation_defect: Vector<N>,
+}
+
+impl<const N: usize, const P: usize> NamEvaluation<N, P> {
+    fn not_finite(q_desired: Vector<N>, lambda: Vector<P>, mut status: Status) -> Self {
+        status.input_not_finite = true;
+        Self {
+            output: ControlOutput {
+                torque: Vector::zeros(),
+                q_desired,
+                lambda_hat: lambda,
+                status,
+            },
+            psi: Matrix::zeros(),
+            u: Vector::zeros(),
+            xi: Vector::zeros(),
+            reference_input: Vector::zeros(),
+            saturation_defect: Vector::zeros(),
+        }
+    }
+}
+
+/// What the torque computation hands to the adaptation.
+struct LawTerms<const N: usize, const P: usize> {
+    torque: Vector<N>,
+    psi: Matrix<N, P>,
+    /// Which candidate parameter set was used.
+    index: usize,
+    /// u_eff − u caused by torque saturation (zero without it).
+    defect: Vector<N>,
 }
 
 /// Nam's controller on model `M` following reference `R` (see the module docs).
@@ -282,12 +360,123 @@ where
         &mut self.reference
     }
 
-    /// The initial state for x(0) = (q0, q̇0).
-    pub fn initial(&self, q0: &Vector<N>, qd0: &Vector<N>) -> NamState<N, P> {
-        NamState::initial(&self.config.lambda0, self.config.delta0, q0, qd0)
+    /// The initial state for x(0) = (q0, q̇0) at t0 (reads the reference at t0 for x_d(0)).
+    pub fn initial(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>) -> NamState<N, P> {
+        let (desired, _) = self.reference.desired(t0);
+        let (q_error, qd_error) = match desired {
+            Desired::Joint(s) if ctl::all_finite(&s.q) && ctl::all_finite(&s.qd) => {
+                (q0 - s.q, qd0 - s.qd)
+            }
+            _ => (*q0, *qd0),
+        };
+        NamState::initial(
+            &self.config.lambda0,
+            self.config.delta0,
+            &q_error,
+            &qd_error,
+        )
     }
 
-    /// Evaluates the control law at (t, q, q̇) in state `state`; `fallback` is used when D̂ fails.
+    /// The reference at t resolved into v and q_d; flags an unreached reference in `status`.
+    fn resolve(&mut self, t: f64, state: &NamState<N, P>, status: &mut Status) -> Resolved<N> {
+        let (desired, reference_status) = self.reference.desired(t);
+        status.reference_not_reached |= reference_status != ReferenceStatus::Ok;
+        reference::resolve(&desired, &self.config.gains, &state.ref_q)
+    }
+
+    /// The Cholesky-checked D(q; λ) when it is comfortably positive definite.
+    fn factor(
+        &self,
+        q: &Vector<N>,
+        lambda: &Vector<P>,
+    ) -> Option<(Matrix<N, N>, nalgebra::Cholesky<f64, nalgebra::Const<N>>)> {
+        let d = self.model.mass_matrix(q, lambda);
+        ctl::factor_positive_definite(&d, self.config.min_pivot_ratio).map(|ch| (d, ch))
+    }
+
+    /// Torque, Ψ̄ and the saturation defect at the parameters `candidates` in order of
+    /// preference: the first whose D̂ factors is used; if none does, the last is used with Ψ̄ = 0.
+    /// Returns the index used.
+    ///
+    /// When the modifications' saturation clips τ, the acceleration the plant receives is that of
+    /// u_eff = u + D̂⁻¹(τ_clipped − τ) rather than u. The defect u_eff − u drives the
+    /// free-response filter (so ξ stays H·Δλ on the linear model instead of blaming the
+    /// parameters for the clipping) and Ψ̄ is evaluated at u_eff.
+    fn torque_and_regressor(
+        &self,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        u: &Vector<N>,
+        candidates: &[&Vector<P>],
+        status: &mut Status,
+    ) -> LawTerms<N, P> {
+        let mut chosen = None;
+        for (i, lambda) in candidates.iter().enumerate() {
+            if let Some(f) = self.factor(q, lambda) {
+                chosen = Some((i, f));
+                break;
+            }
+        }
+        let last = candidates.len().saturating_sub(1);
+        let (index, d, factor) = match chosen {
+            Some((i, (d, ch))) => (i, d, Some(ch)),
+            None => match candidates.get(last) {
+                Some(l) => (last, self.model.mass_matrix(q, l), None),
+                None => {
+                    return LawTerms {
+                        torque: Vector::zeros(),
+                        psi: Matrix::zeros(),
+                        index: 0,
+                        defect: Vector::zeros(),
+                    };
+                }
+            },
+        };
+        if index != 0 || factor.is_none() {
+            status.mass_matrix_fallback = true;
+        }
+        let mut torque = match candidates.get(index) {
+            Some(l) => d * u + self.model.coriolis(q, qd, l) + self.model.gravity(q, l),
+            None => Vector::zeros(),
+        };
+        if !ctl::all_finite(&torque) {
+            status.torque_replaced = true;
+            torque = Vector::zeros();
+        }
+        let mut defect = Vector::zeros();
+        if let Some(m) = &self.config.modifications {
+            let limited = m.limit_torque(&torque);
+            status.torque_saturated |= limited.saturated;
+            if limited.saturated
+                && let Some(ch) = &factor
+            {
+                let dv = ch.solve(&(limited.torque - torque));
+                if ctl::all_finite(&dv) {
+                    defect = dv;
+                }
+            }
+            torque = limited.torque;
+        }
+        let psi = match &factor {
+            Some(ch) => {
+                let psi = ch.solve(&self.model.regressor(q, qd, &(u + defect)));
+                if ctl::all_finite(&psi) {
+                    psi
+                } else {
+                    Matrix::zeros()
+                }
+            }
+            None => Matrix::zeros(),
+        };
+        LawTerms {
+            torque,
+            psi,
+            index,
+            defect,
+        }
+    }
+
+    /// Evaluates the control law at (t, q, q̇) in `state`; `fallback` is used when D̂ fails.
     pub fn evaluate_law(
         &mut self,
         t: f64,
@@ -297,71 +486,38 @@ where
         fallback: &Vector<P>,
     ) -> NamEvaluation<N, P> {
         let mut status = Status::default();
-        let (desired, reference_status) = self.reference.desired(t);
-        status.reference_not_reached = reference_status != ReferenceStatus::Ok;
-        let resolved = reference::resolve(&desired, &self.config.gains, &state.ref_q);
-        if !(ctl::all_finite(q)
-            && ctl::all_finite(qd)
-            && ctl::all_finite(&resolved.v)
-            && ctl::all_finite(&resolved.q_desired))
-        {
-            status.input_not_finite = true;
-            return NamEvaluation {
-                output: ControlOutput {
-                    torque: Vector::zeros(),
-                    q_desired: resolved.q_desired,
-                    lambda_hat: state.lambda,
-                    status,
-                },
-                psi: Matrix::zeros(),
-                u: Vector::zeros(),
-                xi: Vector::zeros(),
-                reference_input: Vector::zeros(),
-            };
+        let resolved = self.resolve(t, state, &mut status);
+        if !inputs_finite(q, qd, &resolved) {
+            return NamEvaluation::not_finite(resolved.q_desired, state.lambda, status);
         }
         let u = self.config.gains.feedback(q, qd) + resolved.v;
-        let w = self.model.regressor(q, qd, &u);
-        let mut used = state.lambda;
-        let mut d = self.model.mass_matrix(q, &used);
-        let mut factor = ctl::factor_positive_definite(&d, self.config.min_pivot_ratio);
-        if factor.is_none() {
-            status.mass_matrix_fallback = true;
-            used = *fallback;
-            d = self.model.mass_matrix(q, &used);
-            factor = ctl::factor_positive_definite(&d, self.config.min_pivot_ratio);
-        }
-        let psi = match &factor {
-            Some(ch) => ch.solve(&w),
-            None => Matrix::zeros(),
-        };
-        let mut torque = d * u + self.model.coriolis(q, qd, &used) + self.model.gravity(q, &used);
-        if !ctl::all_finite(&torque) {
-            status.torque_replaced = true;
-            let f = fallback;
-            torque = self.model.mass_matrix(q, f) * u
-                + self.model.coriolis(q, qd, f)
-                + self.model.gravity(q, f);
-            if !ctl::all_finite(&torque) {
-                torque = Vector::zeros();
-            }
-        }
-        let psi = if ctl::all_finite(&psi) {
-            psi
-        } else {
-            Matrix::zeros()
-        };
+        let terms = self.torque_and_regressor(q, qd, &u, &[&state.lambda, fallback], &mut status);
         NamEvaluation {
             output: ControlOutput {
-                torque,
+                torque: terms.torque,
                 q_desired: resolved.q_desired,
                 lambda_hat: state.lambda,
                 status,
             },
-            psi,
+            psi: terms.psi,
             u,
             xi: state.xi(q, &resolved.q_desired),
             reference_input: resolved.filter_input,
+            saturation_defect: terms.defect,
         }
+    }
+
+    /// −κ Hᵀ(HHᵀ + δ0 I)⁻¹ξ with the inverse taken directly or as the integrated R.
+    fn raw_rate(&self, state: &NamState<N, P>, xi: &Vector<N>) -> Option<Vector<P>> {
+        let h = &state.chi_q;
+        let r_xi = match self.config.form {
+            AdaptationForm::Riccati => Some(state.r * xi),
+            AdaptationForm::Direct => regularized_gram(h, self.config.delta0)
+                .cholesky()
+                .map(|ch| ch.solve(xi)),
+        }?;
+        let rate = h.transpose() * r_xi * (-self.config.kappa);
+        ctl::all_finite(&rate).then_some(rate)
     }
 
     /// Continuous time: the evaluation at (t, q, q̇, state) and dstate/dt.
@@ -373,7 +529,7 @@ where
         state: &NamState<N, P>,
     ) -> (NamEvaluation<N, P>, NamState<N, P>) {
         let fallback = self.config.fallback_lambda;
-        let ev = self.evaluate_law(t, q, qd, state, &fallback);
+        let mut ev = self.evaluate_law(t, q, qd, state, &fallback);
         let mut ds = NamState::zeros();
         if ev.output.status.input_not_finite {
             return (ev, ds);
@@ -387,40 +543,64 @@ where
             &(ev.psi * state.lambda),
         );
         (ds.free_q, ds.free_v) =
-            filters::derivative(gains, &state.free_q, &state.free_v, &Vector::zeros());
+            filters::derivative(gains, &state.free_q, &state.free_v, &ev.saturation_defect);
         (ds.ref_q, ds.ref_v) =
             filters::derivative(gains, &state.ref_q, &state.ref_v, &ev.reference_input);
-        let h = &state.chi_q;
         if self.config.form == AdaptationForm::Riccati {
-            let phi = state.chi_v * h.transpose();
+            let phi = state.chi_v * state.chi_q.transpose();
             ds.r = -(state.r * (phi + phi.transpose()) * state.r);
         }
-        if self.config.kappa > 0.0 && !ev.output.status.mass_matrix_fallback {
-            let r_xi = match self.config.form {
-                AdaptationForm::Riccati => Some(state.r * ev.xi),
-                AdaptationForm::Direct => (h * h.transpose()
-                    + Matrix::<N, N>::identity() * self.config.delta0)
-                    .cholesky()
-                    .map(|ch| ch.solve(&ev.xi)),
-            };
-            if let Some(r_xi) = r_xi {
-                let rate = h.transpose() * r_xi * (-self.config.kappa);
-                if ctl::all_finite(&rate) {
-                    ds.lambda = project_rate(&state.lambda, &rate, self.config.bounds.as_ref());
+        let status = &mut ev.output.status;
+        if self.config.kappa > 0.0 && !status.mass_matrix_fallback {
+            let raw = self.raw_rate(state, &ev.xi).unwrap_or_else(Vector::zeros);
+            ds.lambda = match &self.config.modifications {
+                None => raw,
+                Some(m) => {
+                    let adjusted = m.continuous_rate(
+                        &self.model,
+                        q,
+                        &state.lambda,
+                        &raw,
+                        ev.xi.norm(),
+                        status.torque_saturated,
+                    );
+                    status.adaptation_projected |= adjusted.projected;
+                    adjusted.value
                 }
-            }
+            };
         }
         (ev, ds)
     }
 
-    /// Turns this controller into a sampled-data one at period `h` (exact ZOH filters).
+    /// Turns this controller into a sampled-data one at period `h` with the default
+    /// [`Discretization::SampledLoop`].
     pub fn sampled(
         self,
         h: f64,
         update: DiscreteUpdate,
     ) -> Result<SampledNam<M, R, N, P>, ConfigError> {
-        let filter = DiscreteFilter::new(&self.config.gains, h).ok_or(ConfigError::Period)?;
-        let state = self.initial(&Vector::zeros(), &Vector::zeros());
+        self.sampled_with(h, update, Discretization::default())
+    }
+
+    /// Turns this controller into a sampled-data one at period `h`; [`ConfigError::Period`] for a
+    /// period that is not finite and positive, or too long for the sampled loop to be stable.
+    pub fn sampled_with(
+        self,
+        h: f64,
+        update: DiscreteUpdate,
+        discretization: Discretization,
+    ) -> Result<SampledNam<M, R, N, P>, ConfigError> {
+        let filter = match discretization {
+            Discretization::SampledLoop => DiscreteFilter::sampled_loop(&self.config.gains, h),
+            Discretization::HeldInput => DiscreteFilter::new(&self.config.gains, h),
+        }
+        .ok_or(ConfigError::Period)?;
+        let state = NamState::initial(
+            &self.config.lambda0,
+            self.config.delta0,
+            &Vector::zeros(),
+            &Vector::zeros(),
+        );
         let last_valid = self.config.fallback_lambda;
         Ok(SampledNam {
             nam: self,
@@ -428,36 +608,23 @@ where
             update,
             state,
             last_valid,
+            saturated: false,
             started: false,
         })
     }
 }
 
-/// Zeroes the rate components that would push λ̂ out of its box.
-fn project_rate<const P: usize>(
-    lambda: &Vector<P>,
-    rate: &Vector<P>,
-    bounds: Option<&(Vector<P>, Vector<P>)>,
-) -> Vector<P> {
-    let Some((lo, hi)) = bounds else { return *rate };
-    Vector::<P>::from_fn(|i, _| {
-        let r = rate[i];
-        if (lambda[i] <= lo[i] && r < 0.0) || (lambda[i] >= hi[i] && r > 0.0) {
-            0.0
-        } else {
-            r
-        }
-    })
+fn inputs_finite<const N: usize>(q: &Vector<N>, qd: &Vector<N>, resolved: &Resolved<N>) -> bool {
+    ctl::all_finite(q)
+        && ctl::all_finite(qd)
+        && ctl::all_finite(&resolved.v)
+        && ctl::all_finite(&resolved.q_desired)
+        && ctl::all_finite(&resolved.filter_input)
 }
 
-fn clamp_to<const P: usize>(
-    lambda: &Vector<P>,
-    bounds: Option<&(Vector<P>, Vector<P>)>,
-) -> Vector<P> {
-    let Some((lo, hi)) = bounds else {
-        return *lambda;
-    };
-    Vector::<P>::from_fn(|i, _| lambda[i].max(lo[i]).min(hi[i]))
+/// HHᵀ + δ0 I (N×N).
+fn regularized_gram<const N: usize, const P: usize>(h: &Matrix<N, P>, delta0: f64) -> Matrix<N, N> {
+    h * h.transpose() + Matrix::<N, N>::identity() * delta0
 }
 
 impl<M, R, const N: usize, const P: usize> ContinuousController<N, P> for Nam<M, R, N, P>
@@ -469,8 +636,8 @@ where
         NamState::<N, P>::LEN
     }
 
-    fn initial_state(&mut self, _t0: f64, q0: &Vector<N>, qd0: &Vector<N>, state: &mut [f64]) {
-        self.initial(q0, qd0).write(state);
+    fn initial_state(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>, state: &mut [f64]) {
+        self.initial(t0, q0, qd0).write(state);
     }
 
     fn evaluate(
@@ -488,16 +655,20 @@ where
     }
 }
 
-/// [`Nam`] sampled at a fixed period: the filters advance by their exact ZOH discretization and
-/// λ̂ by a [`DiscreteUpdate`]. At each sample: λ̂ is updated from ξ(t_k), then the torque is
-/// computed with the new λ̂, then the filters advance to t_k + h with Ψ̄(t_k) held. R is formed
-/// directly as (HHᵀ + δ0 I)⁻¹ (the Riccati form is a continuous-time device).
+/// [`Nam`] sampled at a fixed period h. At each sample t_k: the reference is read once, ξ(t_k)
+/// formed, λ̂ advanced by the [`DiscreteUpdate`] (then by the modifications), the torque computed
+/// with the new λ̂, and the filters advanced to t_k + h by their exact discretization
+/// ([`Discretization`]) with Ψ̄(t_k) and v(t_k) held. In the paper's reference form q_d is the
+/// discretized filter's response to v, so it is the model trajectory of the sampled loop. R is formed directly as (HHᵀ + δ0 I)⁻¹ (the Riccati form is a continuous-time
+/// device). If D̂ at the new λ̂ fails to factor, the update is refused (λ̂ kept) and the status
+/// says so.
 pub struct SampledNam<M, R, const N: usize, const P: usize> {
     nam: Nam<M, R, N, P>,
     filter: DiscreteFilter<N>,
     update: DiscreteUpdate,
     state: NamState<N, P>,
     last_valid: Vector<P>,
+    saturated: bool,
     started: bool,
 }
 
@@ -506,7 +677,7 @@ where
     M: Manipulator<N, P>,
     R: Reference<N>,
 {
-    /// The current controller state.
+    /// The current controller state (after the last `step`: the filters at t_k + h).
     pub fn state(&self) -> &NamState<N, P> {
         &self.state
     }
@@ -516,12 +687,16 @@ where
         &self.filter
     }
 
+    /// The underlying continuous-time controller.
+    pub fn inner(&self) -> &Nam<M, R, N, P> {
+        &self.nam
+    }
+
     /// The λ̂ increment of one period for the error ξ and H = χq.
     fn increment(&self, h_mat: &Matrix<N, P>, xi: &Vector<N>) -> Option<Vector<P>> {
         let cfg = &self.nam.config;
         let gain = cfg.kappa * self.filter.period();
-        let s = h_mat * h_mat.transpose() + Matrix::<N, N>::identity() * cfg.delta0;
-        let ch = s.cholesky()?;
+        let ch = regularized_gram(h_mat, cfg.delta0).cholesky()?;
         let rhs = h_mat.transpose() * ch.solve(xi) * (-gain);
         let delta = match self.update {
             DiscreteUpdate::ForwardEuler => rhs,
@@ -543,9 +718,10 @@ where
         self.filter.period()
     }
 
-    fn reset(&mut self, _t0: f64, q0: &Vector<N>, qd0: &Vector<N>) {
-        self.state = self.nam.initial(q0, qd0);
+    fn reset(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>) {
+        self.state = self.nam.initial(t0, q0, qd0);
         self.last_valid = self.nam.config.fallback_lambda;
+        self.saturated = false;
         self.started = true;
     }
 
@@ -553,35 +729,64 @@ where
         if !self.started {
             self.reset(t, q, qd);
         }
-        let before = self.state;
-        let fallback = self.last_valid;
-        // ξ(t_k) needs q_d(t_k); evaluate once at the current λ̂ to get it.
-        let probe = self.nam.evaluate_law(t, q, qd, &self.state, &fallback);
-        if probe.output.status.input_not_finite {
-            return probe.output;
+        let mut status = Status::default();
+        let resolved = self.nam.resolve(t, &self.state, &mut status);
+        if !inputs_finite(q, qd, &resolved) {
+            return NamEvaluation::not_finite(resolved.q_desired, self.state.lambda, status).output;
         }
-        if self.nam.config.kappa > 0.0
-            && let Some(delta) = self.increment(&self.state.chi_q, &probe.xi)
-        {
-            self.state.lambda = clamp_to(
-                &(self.state.lambda + delta),
-                self.nam.config.bounds.as_ref(),
-            );
+        let previous = self.state.lambda;
+        let xi = self.state.xi(q, &resolved.q_desired);
+        let cfg = &self.nam.config;
+        let mut candidate = previous;
+        if cfg.kappa > 0.0 {
+            let raw = self
+                .increment(&self.state.chi_q, &xi)
+                .unwrap_or_else(Vector::zeros);
+            candidate = match &cfg.modifications {
+                None => previous + raw,
+                Some(m) => {
+                    let adjusted = m.sampled_update(
+                        &self.nam.model,
+                        q,
+                        &previous,
+                        &raw,
+                        self.filter.period(),
+                        xi.norm(),
+                        self.saturated,
+                    );
+                    status.adaptation_projected |= adjusted.projected;
+                    adjusted.value
+                }
+            };
         }
-        let mut ev = self.nam.evaluate_law(t, q, qd, &self.state, &fallback);
-        if ev.output.status.mass_matrix_fallback {
-            // Hold adaptation: keep λ̂ from before this sample.
-            self.state.lambda = before.lambda;
-            ev.output.lambda_hat = before.lambda;
-        } else {
-            self.last_valid = self.state.lambda;
+        let u = cfg.gains.feedback(q, qd) + resolved.v;
+        let last_valid = self.last_valid;
+        let terms = self.nam.torque_and_regressor(
+            q,
+            qd,
+            &u,
+            &[&candidate, &previous, &last_valid],
+            &mut status,
+        );
+        let (torque, psi, used) = (terms.torque, terms.psi, terms.index);
+        // Only an estimate whose D̂ factored is kept; otherwise the update is refused.
+        self.state.lambda = if used == 0 { candidate } else { previous };
+        match used {
+            0 => self.last_valid = candidate,
+            1 => self.last_valid = previous,
+            _ => {}
         }
-        ev.output.status.reference_not_reached |= probe.output.status.reference_not_reached;
+        self.saturated = status.torque_saturated;
         let s = &mut self.state;
-        (s.chi_q, s.chi_v) = self.filter.step(&s.chi_q, &s.chi_v, &ev.psi);
-        (s.chit_q, s.chit_v) = self.filter.step(&s.chit_q, &s.chit_v, &(ev.psi * s.lambda));
-        (s.free_q, s.free_v) = self.filter.step(&s.free_q, &s.free_v, &Vector::zeros());
-        (s.ref_q, s.ref_v) = self.filter.step(&s.ref_q, &s.ref_v, &ev.reference_input);
-        ev.output
+        (s.chi_q, s.chi_v) = self.filter.step(&s.chi_q, &s.chi_v, &psi);
+        (s.chit_q, s.chit_v) = self.filter.step(&s.chit_q, &s.chit_v, &(psi * s.lambda));
+        (s.free_q, s.free_v) = self.filter.step(&s.free_q, &s.free_v, &terms.defect);
+        (s.ref_q, s.ref_v) = self.filter.step(&s.ref_q, &s.ref_v, &resolved.filter_input);
+        ControlOutput {
+            torque,
+            q_desired: resolved.q_desired,
+            lambda_hat: s.lambda,
+            status,
+        }
     }
 }

@@ -93,6 +93,7 @@ pub struct DormandPrince {
     /// Whether k[0] holds f(t, y) for the current (t, y).
     fsal_valid: bool,
     stats: Stats,
+    min_step: f64,
 }
 
 impl DormandPrince {
@@ -107,7 +108,16 @@ impl DormandPrince {
             next: v(),
             fsal_valid: false,
             stats: Stats::default(),
+            min_step: 0.0,
         }
+    }
+
+    /// Fails with [`IntegratorError::StepTooSmall`] when the error control asks for a step
+    /// shorter than `min_step` (s) instead of crawling on (a closed loop that became singular or
+    /// discontinuous). Default 0: only the resolution of t limits the step.
+    pub fn with_min_step(mut self, min_step: f64) -> Self {
+        self.min_step = min_step;
+        self
     }
 
     /// Counters so far.
@@ -150,7 +160,7 @@ impl DormandPrince {
             if last {
                 h = remaining;
             }
-            if h <= 4.0 * f64::EPSILON * t.abs().max(1.0) {
+            if h <= 4.0 * f64::EPSILON * t.abs().max(1.0) || (h < self.min_step && !last) {
                 return Err(IntegratorError::StepTooSmall { t });
             }
             let stages: [(f64, &[f64]); 5] = [
@@ -161,36 +171,36 @@ impl DormandPrince {
                 (1.0, &[A61, A62, A63, A64, A65]),
             ];
             for (s, (c, a)) in stages.iter().enumerate() {
-                for i in 0..n {
-                    let mut acc = 0.0;
-                    for (j, aj) in a.iter().enumerate() {
-                        acc += aj * self.k[j][i];
-                    }
-                    self.stage[i] = y[i] + h * acc;
+                let k = &self.k;
+                for (i, (stage, yi)) in self.stage.iter_mut().zip(y.iter()).enumerate() {
+                    let acc: f64 = a.iter().zip(k.iter()).map(|(aj, kj)| aj * kj[i]).sum();
+                    *stage = yi + h * acc;
                 }
                 f(t + c * h, &self.stage, &mut self.k[s + 1]);
             }
-            for i in 0..n {
-                self.next[i] = y[i]
-                    + h * (B1 * self.k[0][i]
-                        + B3 * self.k[2][i]
-                        + B4 * self.k[3][i]
-                        + B5 * self.k[4][i]
-                        + B6 * self.k[5][i]);
+            let k = &self.k;
+            for (i, (next, yi)) in self.next.iter_mut().zip(y.iter()).enumerate() {
+                *next = yi
+                    + h * (B1 * k[0][i]
+                        + B3 * k[2][i]
+                        + B4 * k[3][i]
+                        + B5 * k[4][i]
+                        + B6 * k[5][i]);
             }
             let t_new = if last { t1 } else { t + h };
             f(t_new, &self.next, &mut self.k[6]);
             self.stats.evaluations += 6;
             let mut err = 0.0;
-            for i in 0..n {
+            let k = &self.k;
+            for (i, (yi, next)) in y.iter().zip(self.next.iter()).enumerate() {
                 let e = h
-                    * (E1 * self.k[0][i]
-                        + E3 * self.k[2][i]
-                        + E4 * self.k[3][i]
-                        + E5 * self.k[4][i]
-                        + E6 * self.k[5][i]
-                        + E7 * self.k[6][i]);
-                let scale = tol.atol + tol.rtol * y[i].abs().max(self.next[i].abs());
+                    * (E1 * k[0][i]
+                        + E3 * k[2][i]
+                        + E4 * k[3][i]
+                        + E5 * k[4][i]
+                        + E6 * k[5][i]
+                        + E7 * k[6][i]);
+                let scale = tol.atol + tol.rtol * yi.abs().max(next.abs());
                 err += (e / scale) * (e / scale);
             }
             let err = (err / n.max(1) as f64).sqrt();

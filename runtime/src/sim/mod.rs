@@ -102,6 +102,9 @@ pub struct SimConfig<const N: usize> {
     pub dt_out: f64,
     /// Integrator settings.
     pub tolerances: Tolerances,
+    /// A run stops with [`IntegratorError::StepTooSmall`] when the integrator needs a step
+    /// shorter than this (s) (see [`DormandPrince::with_min_step`]).
+    pub min_step: f64,
     /// Measurement noise (continuous runs hold one draw over each output interval).
     pub noise: Option<Noise>,
     /// |τᵢ| ≤ limitᵢ (N).
@@ -111,7 +114,7 @@ pub struct SimConfig<const N: usize> {
 }
 
 impl<const N: usize> SimConfig<N> {
-    /// Noise-free, unlimited, rtol 1e-9, atol 1e-11, max step 0.01 s.
+    /// Noise-free, unlimited, rtol 1e-9, atol 1e-11, max step 0.01 s, min step 1e-9 s.
     pub fn new(t_end: f64, dt_out: f64, task: TaskSelection<N>) -> Self {
         Self {
             t_end,
@@ -121,6 +124,7 @@ impl<const N: usize> SimConfig<N> {
                 atol: 1e-11,
                 max_step: 0.01,
             },
+            min_step: 1e-9,
             noise: None,
             torque_limit: None,
             task,
@@ -214,7 +218,7 @@ where
     y[..N].copy_from_slice(q0.as_slice());
     y[N..2 * N].copy_from_slice(qd0.as_slice());
     controller.initial_state(0.0, q0, qd0, &mut y[2 * N..]);
-    let mut integrator = DormandPrince::new(config.tolerances, dim);
+    let mut integrator = DormandPrince::new(config.tolerances, dim).with_min_step(config.min_step);
     let mut rng = Rng::new(config.noise.map_or(0, |n| n.seed));
     let mut scratch = std::vec![0.0; dim];
     let mut records = Vec::with_capacity(steps + 1);
@@ -304,7 +308,8 @@ where
     let mut y = std::vec![0.0; 2 * N];
     y[..N].copy_from_slice(q0.as_slice());
     y[N..].copy_from_slice(qd0.as_slice());
-    let mut integrator = DormandPrince::new(config.tolerances, 2 * N);
+    let mut integrator =
+        DormandPrince::new(config.tolerances, 2 * N).with_min_step(config.min_step);
     let mut rng = Rng::new(config.noise.map_or(0, |n| n.seed));
     let mut records = Vec::with_capacity(samples / every + 1);
     let change = plant.change.map(|c| c.0);

@@ -1,0 +1,356 @@
+//! The controllers of the comparison, built from one [`Law`] value for any robot: swapping the
+//! law is changing that value.
+
+use super::profile;
+use dynreg::control::composite::{Composite, CompositeConfig, Estimator};
+use dynreg::control::computed_torque::ComputedTorque;
+use dynreg::control::filters::DiscreteFilter;
+use dynreg::control::gains::Gains;
+use dynreg::control::nam::{DiscreteUpdate, Discretization, Nam, NamConfig};
+use dynreg::control::reference::Reference;
+use dynreg::control::robust::{Modifications, Saturation, min_eigen};
+use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig};
+use dynreg::control::{ContinuousController, SampledController};
+use dynreg::{Manipulator, Vector};
+
+/// A control law of the comparison.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Law {
+    /// Computed torque at the (wrong) initial parameters: the non-adaptive baseline.
+    ComputedTorque,
+    /// Nam's direct adaptive law as in the paper.
+    Nam,
+    /// Nam's law with the robust modifications (projection onto the physical set and D̂ ≻ 0;
+    /// saturation hold under torque limits).
+    NamRobust,
+    /// Slotine–Li.
+    SlotineLi,
+    /// Slotine–Li with the robust modifications.
+    SlotineLiRobust,
+    /// Composite (Slotine–Li tracking + least-squares prediction with bounded-gain forgetting).
+    Composite,
+    /// Composite with the robust modifications.
+    CompositeRobust,
+}
+
+impl Law {
+    /// Every law, baseline first.
+    pub const ALL: [Law; 7] = [
+        Law::ComputedTorque,
+        Law::Nam,
+        Law::NamRobust,
+        Law::SlotineLi,
+        Law::SlotineLiRobust,
+        Law::Composite,
+        Law::CompositeRobust,
+    ];
+
+    /// The adaptive laws.
+    pub const ADAPTIVE: [Law; 6] = [
+        Law::Nam,
+        Law::NamRobust,
+        Law::SlotineLi,
+        Law::SlotineLiRobust,
+        Law::Composite,
+        Law::CompositeRobust,
+    ];
+
+    /// Short name for tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            Law::ComputedTorque => "computed torque",
+            Law::Nam => "Nam",
+            Law::NamRobust => "Nam + robust",
+            Law::SlotineLi => "Slotine-Li",
+            Law::SlotineLiRobust => "Slotine-Li + robust",
+            Law::Composite => "composite",
+            Law::CompositeRobust => "composite + robust",
+        }
+    }
+
+    /// Whether the law carries the robust modifications.
+    pub fn is_robust(self) -> bool {
+        matches!(
+            self,
+            Law::NamRobust | Law::SlotineLiRobust | Law::CompositeRobust
+        )
+    }
+}
+
+/// Gains shared by all laws, so that they are compared at the same closed-loop bandwidth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tuning {
+    /// Closed-loop bandwidth ω (rad/s): CT and Nam get K1 = −ω²I, K2 = −2ζωI;
+    /// Slotine–Li Λ = ωI and K_D = ω·D(q_home) (e and s decay at ω: a double pole at −ω).
+    pub omega: f64,
+    /// Damping ζ of CT and Nam (1: the same double pole as Slotine–Li).
+    pub zeta: f64,
+    /// Nam's κ.
+    pub kappa: f64,
+    /// Nam's δ0.
+    pub delta0: f64,
+    /// Slotine–Li Γ from [`profile::adaptation_gains`] with this dimensionless γ.
+    pub gamma: f64,
+    /// Composite: G(0) = g0·Γ.
+    pub composite_initial_gain: f64,
+    /// Composite: forgetting β0 (1/s).
+    pub composite_forgetting: f64,
+    /// Composite: tr G ≤ this × tr G(0).
+    pub composite_trace_bound: f64,
+    /// Composite: prediction filter bandwidth (rad/s).
+    pub composite_filter: f64,
+    /// Margin of the physical-set projection (kg, kg·m²).
+    pub physical_margin: f64,
+    /// D̂ ⪰ this × λ_min(D(q_home; λ_nominal)) under projection.
+    pub mass_matrix_margin: f64,
+}
+
+impl Default for Tuning {
+    fn default() -> Self {
+        Self {
+            omega: 5.0,
+            zeta: 1.0,
+            kappa: 1000.0,
+            delta0: 1e-3,
+            gamma: 1.0,
+            composite_initial_gain: 1.0,
+            composite_forgetting: 0.5,
+            composite_trace_bound: 1.0,
+            composite_filter: 10.0,
+            physical_margin: 1e-6,
+            mass_matrix_margin: 1e-3,
+        }
+    }
+}
+
+impl Tuning {
+    /// The defaults scaled to model `M`: the adaptation gains Γ and κ shrink as N/P when there
+    /// are more parameters than joints (each joint's torque then moves with P/N estimates at
+    /// once; unscaled, the 70-parameter Panda oscillates).
+    pub fn for_model<M: Manipulator<N, P>, const N: usize, const P: usize>() -> Self {
+        Self::default().scaled_to::<N, P>()
+    }
+
+    /// These gains scaled as in [`for_model`](Self::for_model).
+    pub fn scaled_to<const N: usize, const P: usize>(self) -> Self {
+        let ratio = (N as f64 / P as f64).min(1.0);
+        // γ is scaled inside the gain formula already.
+        Self {
+            kappa: self.kappa * ratio,
+            ..self
+        }
+    }
+}
+
+/// A sampled controller of any law (boxed so laws can be chosen at run time).
+pub type BoxedSampled<const N: usize, const P: usize> = Box<dyn SampledController<N, P> + Send>;
+/// A continuous-time controller of any law.
+pub type BoxedContinuous<const N: usize, const P: usize> =
+    Box<dyn ContinuousController<N, P> + Send>;
+
+/// The modifications a law uses: none for the plain laws; for the robust ones, projection onto
+/// the physical set of `M`, D̂ ⪰ margin, and adaptation held while the torque saturates at
+/// `torque_limit`.
+pub fn modifications<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    law: Law,
+    model: &M,
+    tuning: &Tuning,
+    torque_limit: Option<&Vector<N>>,
+) -> Modifications<N, P> {
+    if !law.is_robust() {
+        return Modifications::none();
+    }
+    let (smallest, _) = min_eigen(&profile::home_inertia(model));
+    let mut mods = Modifications::physical_for::<M>(tuning.physical_margin);
+    mods.mass_matrix_margin = Some(tuning.mass_matrix_margin * smallest.max(0.0));
+    mods.saturation = torque_limit.map(|limit| Saturation {
+        limit: *limit,
+        hold_adaptation: true,
+    });
+    mods
+}
+
+fn feedback_gains<const N: usize>(tuning: &Tuning) -> Result<Gains<N>, String> {
+    Gains::decoupled(tuning.omega, tuning.zeta).map_err(|e| format!("gains: {e}"))
+}
+
+fn slotine_li_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    law: Law,
+    model: &M,
+    tuning: &Tuning,
+    lambda0: &Vector<P>,
+    torque_limit: Option<&Vector<N>>,
+) -> SlotineLiConfig<N, P> {
+    let mut cfg = SlotineLiConfig::new(tuning.omega, 1.0, 1.0, *lambda0);
+    cfg.kd = profile::home_inertia(model) * tuning.omega;
+    cfg.gamma = profile::adaptation_gains(model, tuning.gamma, tuning.omega);
+    cfg.modifications = modifications(law, model, tuning, torque_limit);
+    // Resolves the paper's reference form (q_d = H_t(v)) with the same K as Nam's law.
+    cfg.reference_gains = feedback_gains(tuning).ok();
+    cfg
+}
+
+fn composite_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    law: Law,
+    model: &M,
+    tuning: &Tuning,
+    lambda0: &Vector<P>,
+    torque_limit: Option<&Vector<N>>,
+) -> CompositeConfig<N, P> {
+    let tracking = slotine_li_config(law, model, tuning, lambda0, torque_limit);
+    let initial_trace = tuning.composite_initial_gain * tracking.gamma.sum();
+    let mut cfg = CompositeConfig::new(
+        tracking,
+        Estimator::LeastSquares {
+            initial_gain: tuning.composite_initial_gain,
+            forgetting: tuning.composite_forgetting,
+            max_trace: tuning.composite_trace_bound * initial_trace,
+        },
+    );
+    cfg.filter_bandwidth = tuning.composite_filter;
+    // Normalize by the torque scale of the arm so m stays O(1) for typical regressors.
+    let scale = profile::parameter_scale(model).norm().max(1e-9);
+    cfg.normalization = 1.0 / (scale * scale);
+    cfg
+}
+
+fn nam_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    law: Law,
+    model: &M,
+    tuning: &Tuning,
+    lambda0: &Vector<P>,
+    torque_limit: Option<&Vector<N>>,
+) -> Result<NamConfig<N, P>, String> {
+    let mut cfg = NamConfig::new(feedback_gains(tuning)?, tuning.kappa, *lambda0);
+    cfg.delta0 = tuning.delta0;
+    let mods = modifications(law, model, tuning, torque_limit);
+    cfg.modifications = (!mods.is_identity()).then_some(mods);
+    Ok(cfg)
+}
+
+/// `law` on `model` following `reference`, sampled at period `h`, starting from λ̂(0) =
+/// `lambda0`. `torque_limit` is what the robust variants saturate at (the plant clamps anyway).
+pub fn sampled<M, R, const N: usize, const P: usize>(
+    law: Law,
+    model: M,
+    reference: R,
+    tuning: &Tuning,
+    lambda0: &Vector<P>,
+    h: f64,
+    torque_limit: Option<&Vector<N>>,
+) -> Result<BoxedSampled<N, P>, String>
+where
+    M: Manipulator<N, P> + Send + 'static,
+    R: Reference<N> + Send + 'static,
+{
+    Ok(match law {
+        Law::ComputedTorque => {
+            let gains = feedback_gains(tuning)?;
+            let ct = ComputedTorque::new(model, reference, gains, *lambda0);
+            if DiscreteFilter::sampled_loop(&gains, h).is_some() {
+                Box::new(ct.sampled(h).ok_or("invalid sample period")?)
+            } else {
+                // Workaround (see notes): the sampled-loop filter is refused for some stable
+                // loops; with a joint trajectory computed torque does not use it.
+                Box::new(WithPeriod { inner: ct, h })
+            }
+        }
+        Law::Nam | Law::NamRobust => {
+            let cfg = nam_config(law, &model, tuning, lambda0, torque_limit)?;
+            // The exact sampled-loop discretization is refused for some stable loops (see
+            // notes); the held-input one is the fallback.
+            let discretization = if DiscreteFilter::sampled_loop(&cfg.gains, h).is_some() {
+                Discretization::SampledLoop
+            } else {
+                Discretization::HeldInput
+            };
+            Box::new(
+                Nam::new(model, reference, cfg)
+                    .map_err(|e| e.to_string())?
+                    .sampled_with(h, DiscreteUpdate::Implicit, discretization)
+                    .map_err(|e| e.to_string())?,
+            )
+        }
+        Law::SlotineLi | Law::SlotineLiRobust => {
+            let cfg = slotine_li_config(law, &model, tuning, lambda0, torque_limit);
+            Box::new(
+                SlotineLi::new(model, reference, cfg)
+                    .map_err(|e| e.to_string())?
+                    .sampled(h)
+                    .map_err(|e| e.to_string())?,
+            )
+        }
+        Law::Composite | Law::CompositeRobust => {
+            let cfg = composite_config(law, &model, tuning, lambda0, torque_limit);
+            Box::new(
+                Composite::new(model, reference, cfg)
+                    .map_err(|e| e.to_string())?
+                    .sampled(h)
+                    .map_err(|e| e.to_string())?,
+            )
+        }
+    })
+}
+
+/// `law` on `model` in continuous time (see [`sampled`]).
+pub fn continuous<M, R, const N: usize, const P: usize>(
+    law: Law,
+    model: M,
+    reference: R,
+    tuning: &Tuning,
+    lambda0: &Vector<P>,
+    torque_limit: Option<&Vector<N>>,
+) -> Result<BoxedContinuous<N, P>, String>
+where
+    M: Manipulator<N, P> + Send + 'static,
+    R: Reference<N> + Send + 'static,
+{
+    Ok(match law {
+        Law::ComputedTorque => Box::new(ComputedTorque::new(
+            model,
+            reference,
+            feedback_gains(tuning)?,
+            *lambda0,
+        )),
+        Law::Nam | Law::NamRobust => {
+            let cfg = nam_config(law, &model, tuning, lambda0, torque_limit)?;
+            Box::new(Nam::new(model, reference, cfg).map_err(|e| e.to_string())?)
+        }
+        Law::SlotineLi | Law::SlotineLiRobust => {
+            let cfg = slotine_li_config(law, &model, tuning, lambda0, torque_limit);
+            Box::new(SlotineLi::new(model, reference, cfg).map_err(|e| e.to_string())?)
+        }
+        Law::Composite | Law::CompositeRobust => {
+            let cfg = composite_config(law, &model, tuning, lambda0, torque_limit);
+            Box::new(Composite::new(model, reference, cfg).map_err(|e| e.to_string())?)
+        }
+    })
+}
+
+/// A sampled controller that does not keep its own period (computed torque without its
+/// reference filter), given one.
+struct WithPeriod<C> {
+    inner: C,
+    h: f64,
+}
+
+impl<C: SampledController<N, P>, const N: usize, const P: usize> SampledController<N, P>
+    for WithPeriod<C>
+{
+    fn period(&self) -> f64 {
+        self.h
+    }
+
+    fn reset(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>) {
+        self.inner.reset(t0, q0, qd0)
+    }
+
+    fn step(
+        &mut self,
+        t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+    ) -> dynreg::control::ControlOutput<N, P> {
+        self.inner.step(t, q, qd)
+    }
+}

@@ -1,0 +1,618 @@
+//! Trajectories, scenario settings, the closed-loop runner and its metrics.
+
+use super::laws::{self, Law, Tuning};
+use super::profile;
+use dynreg::control::reference::{
+    ExternalInput, JointSample, JointTrajectory, Reference, TaskSelection,
+};
+use dynreg::control::{ControlOutput, SampledController, Status};
+use dynreg::sim::{self, DormandPrince, Plant, Rng, SimConfig, Tolerances};
+use dynreg::{Manipulator, Vector};
+use std::time::Instant;
+
+/// q_d(t) = center + Σₖ aₖ ∘ sin(ωₖ t + φₖ), three terms per joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trajectory<const N: usize> {
+    /// Center (N).
+    pub center: Vector<N>,
+    /// (amplitude, frequency in rad/s, phase) of each term, per joint (N each).
+    pub terms: [(Vector<N>, Vector<N>, Vector<N>); 3],
+}
+
+impl<const N: usize> Trajectory<N> {
+    /// Every joint moves with three incommensurate frequencies (0.4–2.6 rad/s): persistently
+    /// exciting for the parameters that the motion can reveal.
+    pub fn exciting(center: Vector<N>, amplitude: f64) -> Self {
+        let term = |k: usize| {
+            let a = Vector::<N>::repeat(amplitude / (1 << k) as f64);
+            let w = Vector::<N>::from_fn(|j, _| 0.4 + 0.9 * k as f64 + 0.23 * j as f64);
+            let p = Vector::<N>::from_fn(|j, _| 0.7 * (j + k) as f64);
+            (a, w, p)
+        };
+        Self {
+            center,
+            terms: [term(0), term(1), term(2)],
+        }
+    }
+
+    /// Only the first joint moves, slowly and with one frequency: tracking is easy, the
+    /// parameters are not revealed.
+    pub fn non_exciting(center: Vector<N>, amplitude: f64) -> Self {
+        let a = Vector::<N>::from_fn(|j, _| if j == 0 { amplitude } else { 0.0 });
+        let zero = Vector::<N>::zeros();
+        Self {
+            center,
+            terms: [
+                (a, Vector::repeat(0.5), zero),
+                (zero, zero, zero),
+                (zero, zero, zero),
+            ],
+        }
+    }
+
+    /// q_d, q̇_d, q̈_d at t.
+    pub fn sample(&self, t: f64) -> JointSample<N> {
+        let mut s = JointSample {
+            q: self.center,
+            qd: Vector::zeros(),
+            qdd: Vector::zeros(),
+        };
+        for (a, w, p) in &self.terms {
+            for j in 0..N {
+                let (sin, cos) = (w[j] * t + p[j]).sin_cos();
+                s.q[j] += a[j] * sin;
+                s.qd[j] += a[j] * w[j] * cos;
+                s.qdd[j] -= a[j] * w[j] * w[j] * sin;
+            }
+        }
+        s
+    }
+}
+
+/// The desired motion of a case.
+#[derive(Clone, Copy, Debug)]
+pub enum Motion<const N: usize> {
+    /// A joint trajectory.
+    Joint(Trajectory<N>),
+    /// The paper's form: the external input v(t); q_d = H_t(v) with the laws' K.
+    Input(fn(f64) -> Vector<N>),
+}
+
+/// How the controller runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sampling {
+    /// Continuous time, integrated with the plant.
+    Continuous,
+    /// Sampled at this period (s), torque held.
+    Period(f64),
+}
+
+/// What the controller measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement {
+    /// Gaussian noise σ on q (rad).
+    pub q_std: f64,
+    /// Gaussian noise σ on q̇ (rad/s); ignored when q̇ is differenced.
+    pub qd_std: f64,
+    /// q̇ = first-order low-pass (cutoff `cutoff_hz`) of (q_k − q_{k−1})/h (sampled runs only).
+    pub differenced_velocity: bool,
+    /// Cutoff of the differenced-velocity filter (Hz).
+    pub cutoff_hz: f64,
+    /// Noise seed.
+    pub seed: u64,
+}
+
+impl Measurement {
+    /// Exact q and q̇.
+    pub const EXACT: Measurement = Measurement {
+        q_std: 0.0,
+        qd_std: 0.0,
+        differenced_velocity: false,
+        cutoff_hz: 50.0,
+        seed: 1,
+    };
+}
+
+/// One scenario: everything but the law and the plant's model.
+#[derive(Clone, Debug)]
+pub struct Case<const N: usize, const P: usize> {
+    /// Label.
+    pub name: String,
+    /// Run length (s).
+    pub duration: f64,
+    /// Desired motion.
+    pub motion: Motion<N>,
+    /// Initial q (N); q̇(0) = 0.
+    pub q0: Vector<N>,
+    /// λ̂(0) (P), also computed torque's fixed parameters.
+    pub lambda0: Vector<P>,
+    /// The λ the estimate should reach at the end, when the plant shares the controller's
+    /// parameterization (for the parameter error).
+    pub lambda_final: Option<Vector<P>>,
+    /// Timing of the controller.
+    pub sampling: Sampling,
+    /// Measurement.
+    pub measurement: Measurement,
+    /// |τᵢ| ≤ limitᵢ at the plant (and at the robust laws' saturation).
+    pub torque_limit: Option<Vector<N>>,
+}
+
+/// One recorded sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample<const N: usize, const P: usize> {
+    /// Time (s).
+    pub t: f64,
+    /// True q.
+    pub q: Vector<N>,
+    /// Desired q.
+    pub q_desired: Vector<N>,
+    /// λ̂.
+    pub lambda_hat: Vector<P>,
+    /// Applied torque.
+    pub torque: Vector<N>,
+    /// ‖p_tip(q) − p_tip(q_d)‖ (m).
+    pub task_error: f64,
+    /// Controller status.
+    pub status: Status,
+}
+
+/// A finished run.
+#[derive(Clone, Debug)]
+pub struct Trace<const N: usize, const P: usize> {
+    /// Samples every `dt_out`.
+    pub samples: Vec<Sample<N, P>>,
+    /// Median wall time of one controller step (µs), when measured.
+    pub step_time_us: Option<f64>,
+    /// When the run was stopped because the arm ran away (|q̇ᵢ| > [`RUNAWAY_SPEED`]).
+    pub diverged_at: Option<f64>,
+}
+
+/// A joint speed (rad/s) no arm reaches under control: the run stops there (the plant would
+/// otherwise be integrated through ever faster spinning).
+pub const RUNAWAY_SPEED: f64 = 100.0;
+
+/// Output spacing of the traces (s).
+pub const DT_OUT: f64 = 0.01;
+
+fn clamp<const N: usize>(tau: &Vector<N>, limit: Option<&Vector<N>>) -> Vector<N> {
+    match limit {
+        Some(l) => Vector::<N>::from_fn(|i, _| tau[i].clamp(-l[i], l[i])),
+        None => *tau,
+    }
+}
+
+fn tolerances() -> Tolerances {
+    Tolerances {
+        rtol: 1e-8,
+        atol: 1e-10,
+        max_step: 0.01,
+    }
+}
+
+fn task_error<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    model: &M,
+    q: &Vector<N>,
+    q_desired: &Vector<N>,
+) -> f64 {
+    (model.tip_pose(q).translation.vector - model.tip_pose(q_desired).translation.vector).norm()
+}
+
+/// Runs a sampled controller on `plant` (own loop: differenced velocity and step timing).
+pub fn run_sampled<MP, const N: usize, const PP: usize, const PC: usize>(
+    plant: &Plant<MP, N, PP>,
+    controller: &mut dyn SampledController<N, PC>,
+    case: &Case<N, PC>,
+    measure_time: bool,
+) -> Result<Trace<N, PC>, String>
+where
+    MP: Manipulator<N, PP>,
+{
+    let h = controller.period();
+    let samples = (case.duration / h).round() as usize;
+    let every = (DT_OUT / h).round().max(1.0) as usize;
+    let mut y = vec![0.0; 2 * N];
+    y[..N].copy_from_slice(case.q0.as_slice());
+    let mut integrator = DormandPrince::new(tolerances(), 2 * N);
+    let m = case.measurement;
+    let mut rng = Rng::new(m.seed);
+    let alpha = (-core::f64::consts::TAU * m.cutoff_hz * h).exp();
+    let mut previous_q: Option<Vector<N>> = None;
+    let mut velocity_estimate = Vector::<N>::zeros();
+    let mut trace = Vec::with_capacity(samples / every + 1);
+    let mut step_times = Vec::with_capacity(if measure_time { samples + 1 } else { 0 });
+    let change = plant.change.map(|c| c.0);
+    for k in 0..=samples {
+        let t = k as f64 * h;
+        let q = Vector::<N>::from_column_slice(&y[..N]);
+        let qd = Vector::<N>::from_column_slice(&y[N..]);
+        let q_meas = q + Vector::<N>::from_fn(|_, _| m.q_std * rng.normal());
+        let qd_meas = if m.differenced_velocity {
+            if let Some(prev) = previous_q {
+                velocity_estimate = velocity_estimate * alpha + (q_meas - prev) / h * (1.0 - alpha);
+            }
+            previous_q = Some(q_meas);
+            velocity_estimate
+        } else {
+            qd + Vector::<N>::from_fn(|_, _| m.qd_std * rng.normal())
+        };
+        if k == 0 {
+            controller.reset(0.0, &q_meas, &qd_meas);
+        }
+        let out: ControlOutput<N, PC> = if measure_time {
+            let start = Instant::now();
+            let out = controller.step(t, &q_meas, &qd_meas);
+            step_times.push(start.elapsed().as_secs_f64());
+            out
+        } else {
+            controller.step(t, &q_meas, &qd_meas)
+        };
+        let tau = clamp(&out.torque, case.torque_limit.as_ref());
+        if k % every == 0 {
+            trace.push(Sample {
+                t,
+                q,
+                q_desired: out.q_desired,
+                lambda_hat: out.lambda_hat,
+                torque: tau,
+                task_error: task_error(&plant.model, &q, &out.q_desired),
+                status: out.status,
+            });
+        }
+        if k == samples {
+            break;
+        }
+        if !(qd.amax() < RUNAWAY_SPEED) {
+            step_times.sort_by(f64::total_cmp);
+            return Ok(Trace {
+                samples: trace,
+                step_time_us: step_times.get(step_times.len() / 2).map(|t| t * 1e6),
+                diverged_at: Some(t),
+            });
+        }
+        let t_next = (k + 1) as f64 * h;
+        let bounds = match change {
+            Some(tc) if tc > t && tc < t_next => vec![t, tc, t_next],
+            _ => vec![t, t_next],
+        };
+        for w in bounds.windows(2) {
+            let lambda = plant.lambda_from(w[0]);
+            integrator.invalidate();
+            let rhs = |_t: f64, yy: &[f64], dy: &mut [f64]| {
+                let q = Vector::<N>::from_column_slice(&yy[..N]);
+                let qd = Vector::<N>::from_column_slice(&yy[N..]);
+                let qdd = plant.acceleration(&q, &qd, &tau, &lambda);
+                dy[..N].copy_from_slice(qd.as_slice());
+                dy[N..].copy_from_slice(qdd.as_slice());
+            };
+            integrator
+                .integrate(rhs, w[0], w[1], &mut y)
+                .map_err(|e| format!("plant integration failed: {e:?}"))?;
+        }
+    }
+    step_times.sort_by(f64::total_cmp);
+    Ok(Trace {
+        samples: trace,
+        // The median: robust to the run being preempted now and then.
+        step_time_us: step_times.get(step_times.len() / 2).map(|t| t * 1e6),
+        diverged_at: None,
+    })
+}
+
+/// Task coordinates for the runtime simulator's records (unused by the metrics here, which use
+/// the tip position); `None` for more than 6 joints.
+fn task_selection<const N: usize>() -> Option<TaskSelection<N>> {
+    let mut rows = [0usize; N];
+    for (i, r) in rows.iter_mut().enumerate() {
+        *r = i;
+    }
+    TaskSelection::new(rows)
+}
+
+/// Runs `law` on `model` in `case` against `plant` (whose model may differ, e.g. a payload the
+/// controller's parameterization cannot represent).
+pub fn run_law<MC, MP, const N: usize, const PP: usize, const PC: usize>(
+    law: Law,
+    model: &MC,
+    plant: &Plant<MP, N, PP>,
+    case: &Case<N, PC>,
+    tuning: &Tuning,
+    measure_time: bool,
+) -> Result<Trace<N, PC>, String>
+where
+    MC: Manipulator<N, PC> + Clone + Send + 'static,
+    MP: Manipulator<N, PP>,
+{
+    match case.motion {
+        Motion::Joint(trajectory) => {
+            let reference = JointTrajectory(move |t| trajectory.sample(t));
+            run_with(law, model, plant, case, tuning, measure_time, reference)
+        }
+        Motion::Input(v) => run_with(
+            law,
+            model,
+            plant,
+            case,
+            tuning,
+            measure_time,
+            ExternalInput(v),
+        ),
+    }
+}
+
+fn run_with<MC, MP, R, const N: usize, const PP: usize, const PC: usize>(
+    law: Law,
+    model: &MC,
+    plant: &Plant<MP, N, PP>,
+    case: &Case<N, PC>,
+    tuning: &Tuning,
+    measure_time: bool,
+    reference: R,
+) -> Result<Trace<N, PC>, String>
+where
+    MC: Manipulator<N, PC> + Clone + Send + 'static,
+    MP: Manipulator<N, PP>,
+    R: Reference<N> + Send + 'static,
+{
+    let limit = case.torque_limit.as_ref();
+    match case.sampling {
+        Sampling::Period(h) => {
+            let mut controller = laws::sampled(
+                law,
+                model.clone(),
+                reference,
+                tuning,
+                &case.lambda0,
+                h,
+                limit,
+            )?;
+            run_sampled(plant, controller.as_mut(), case, measure_time)
+        }
+        Sampling::Continuous => {
+            let mut controller = Continuous(laws::continuous(
+                law,
+                model.clone(),
+                reference,
+                tuning,
+                &case.lambda0,
+                limit,
+            )?);
+            let task = task_selection::<N>().ok_or("continuous runs need at most 6 joints")?;
+            let mut config = SimConfig::new(case.duration, DT_OUT, task);
+            config.tolerances = tolerances();
+            config.torque_limit = case.torque_limit;
+            let m = case.measurement;
+            if m.q_std > 0.0 || m.qd_std > 0.0 {
+                config.noise = Some(sim::Noise {
+                    q_std: m.q_std,
+                    qd_std: m.qd_std,
+                    seed: m.seed,
+                });
+            }
+            let run =
+                sim::run_continuous(plant, &mut controller, &case.q0, &Vector::zeros(), &config)
+                    .map_err(|e| e.to_string())?;
+            Ok(Trace {
+                samples: run
+                    .records
+                    .iter()
+                    .map(|r| Sample {
+                        t: r.t,
+                        q: r.q,
+                        q_desired: r.q_desired,
+                        lambda_hat: r.lambda_hat,
+                        torque: r.torque,
+                        task_error: task_error(&plant.model, &r.q, &r.q_desired),
+                        status: r.status,
+                    })
+                    .collect(),
+                step_time_us: None,
+                diverged_at: None,
+            })
+        }
+    }
+}
+
+/// A boxed continuous controller as a sized one (the simulator takes `C: ContinuousController`).
+struct Continuous<const N: usize, const P: usize>(laws::BoxedContinuous<N, P>);
+
+impl<const N: usize, const P: usize> dynreg::control::ContinuousController<N, P>
+    for Continuous<N, P>
+{
+    fn state_len(&self) -> usize {
+        self.0.state_len()
+    }
+
+    fn initial_state(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>, state: &mut [f64]) {
+        self.0.initial_state(t0, q0, qd0, state)
+    }
+
+    fn evaluate(
+        &mut self,
+        t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        state: &[f64],
+        derivative: &mut [f64],
+    ) -> ControlOutput<N, P> {
+        self.0.evaluate(t, q, qd, state, derivative)
+    }
+}
+
+/// The numbers of one run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metrics {
+    /// RMS of ‖q − q_d‖ over the run (rad).
+    pub joint_rms: f64,
+    /// Max of ‖q − q_d‖ (rad).
+    pub joint_max: f64,
+    /// RMS of the tip position error (m).
+    pub task_rms: f64,
+    /// Max of the tip position error (m).
+    pub task_max: f64,
+    /// RMS of ‖q − q_d‖ over the last quarter (rad): what is left after adaptation.
+    pub final_joint_rms: f64,
+    /// ‖λ̂ − λ‖/‖λ‖ at the end, when defined.
+    pub parameter_error: Option<f64>,
+    /// Largest |τᵢ| applied (N·m).
+    pub peak_torque: f64,
+    /// Mean controller step time (µs), when measured.
+    pub step_time_us: Option<f64>,
+    /// Every recorded number is finite.
+    pub finite: bool,
+    /// When the arm ran away and the run was stopped.
+    pub diverged_at: Option<f64>,
+    /// Samples with a mass-matrix fallback (Nam's D̂ failed to factor).
+    pub fallbacks: usize,
+}
+
+impl Metrics {
+    /// Metrics of a trace; `lambda_final` gives the parameter error.
+    pub fn of<const N: usize, const P: usize>(
+        trace: &Trace<N, P>,
+        lambda_final: Option<&Vector<P>>,
+    ) -> Self {
+        let s = &trace.samples;
+        let n = s.len().max(1) as f64;
+        let t_end = s.last().map_or(0.0, |x| x.t);
+        let joint = |x: &Sample<N, P>| (x.q - x.q_desired).norm();
+        let tail: Vec<f64> = s
+            .iter()
+            .filter(|x| x.t >= 0.75 * t_end)
+            .map(joint)
+            .collect();
+        let rms = |v: &mut dyn Iterator<Item = f64>, count: f64| {
+            (v.map(|e| e * e).sum::<f64>() / count.max(1.0)).sqrt()
+        };
+        let finite = s.iter().all(|x| {
+            x.q.iter()
+                .chain(x.lambda_hat.iter())
+                .chain(x.torque.iter())
+                .all(|v| v.is_finite())
+        });
+        Self {
+            joint_rms: rms(&mut s.iter().map(joint), n),
+            joint_max: s.iter().map(joint).fold(0.0, f64::max),
+            task_rms: rms(&mut s.iter().map(|x| x.task_error), n),
+            task_max: s.iter().map(|x| x.task_error).fold(0.0, f64::max),
+            final_joint_rms: rms(&mut tail.iter().copied(), tail.len() as f64),
+            parameter_error: match (lambda_final, s.last()) {
+                (Some(l), Some(last)) => Some((last.lambda_hat - l).norm() / l.norm().max(1e-12)),
+                _ => None,
+            },
+            peak_torque: s.iter().map(|x| x.torque.amax()).fold(0.0, f64::max),
+            step_time_us: trace.step_time_us,
+            finite,
+            diverged_at: trace.diverged_at,
+            fallbacks: s.iter().filter(|x| x.status.mass_matrix_fallback).count(),
+        }
+    }
+}
+
+/// The peak |τᵢ| of inverse dynamics along the trajectory at λ (a torque budget).
+pub fn trajectory_torque_peak<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    model: &M,
+    trajectory: &Trajectory<N>,
+    lambda: &Vector<P>,
+    duration: f64,
+) -> Vector<N> {
+    let mut peak = Vector::<N>::zeros();
+    let steps = (duration / DT_OUT).round() as usize;
+    for k in 0..=steps {
+        let s = trajectory.sample(k as f64 * DT_OUT);
+        let tau = model.inverse_dynamics(&s.q, &s.qd, &s.qdd, lambda);
+        peak = peak.zip_map(&tau, |p, t| p.max(t.abs()));
+    }
+    peak
+}
+
+/// The scenarios every robot runs, with the controller's own model as the plant: (name, case,
+/// plant λ before, optional (time, λ after)).
+pub struct Scenario<const N: usize, const P: usize> {
+    /// Settings.
+    pub case: Case<N, P>,
+    /// Plant λ at t = 0.
+    pub truth: Vector<P>,
+    /// Optional payload change (t, λ after).
+    pub change: Option<(f64, Vector<P>)>,
+}
+
+impl<const N: usize, const P: usize> Scenario<N, P> {
+    /// The plant of this scenario on `model`.
+    pub fn plant<M: Manipulator<N, P> + Clone>(&self, model: &M) -> Plant<M, N, P> {
+        let plant = Plant::new(model.clone(), self.truth);
+        match self.change {
+            Some((t, after)) => plant.with_change(t, after),
+            None => plant,
+        }
+    }
+}
+
+/// The scenario set of the comparison for robot `M` (run length `duration`).
+pub fn scenarios<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    model: &M,
+    duration: f64,
+) -> Vec<Scenario<N, P>> {
+    let home = profile::home::<M, N, P>();
+    let exciting = Trajectory::exciting(home, 0.3);
+    let quiet = Trajectory::non_exciting(home, 0.3);
+    let nominal = model.nominal();
+    let payload = profile::payload_truth(model);
+    let offset = Vector::<N>::from_fn(|j, _| if j % 2 == 0 { 0.05 } else { -0.05 });
+    let base = Case {
+        name: String::new(),
+        duration,
+        motion: Motion::Joint(exciting),
+        q0: exciting.sample(0.0).q + offset,
+        lambda0: nominal,
+        lambda_final: Some(payload),
+        sampling: Sampling::Period(1e-3),
+        measurement: Measurement::EXACT,
+        torque_limit: None,
+    };
+    let with = |name: &str, f: &dyn Fn(&mut Case<N, P>)| {
+        let mut c = base.clone();
+        c.name = name.to_string();
+        f(&mut c);
+        c
+    };
+    // Exactly what the loaded arm needs along the trajectory: the initial error, the wrong
+    // estimates and the adaptation transients all ask for more.
+    let limit = trajectory_torque_peak(model, &exciting, &payload, duration);
+    let one = |case: Case<N, P>| Scenario {
+        case,
+        truth: payload,
+        change: None,
+    };
+    vec![
+        one(with("payload, 1 kHz", &|_| {})),
+        one(with("payload, 250 Hz", &|c| {
+            c.sampling = Sampling::Period(4e-3)
+        })),
+        Scenario {
+            case: with("payload step at T/2", &|_| {}),
+            truth: nominal,
+            change: Some((0.5 * duration, payload)),
+        },
+        one(with("noise on q, q̇", &|c| {
+            c.measurement = Measurement {
+                q_std: 1e-4,
+                qd_std: 1e-2,
+                ..Measurement::EXACT
+            }
+        })),
+        one(with("q̇ from differences of noisy q", &|c| {
+            c.measurement = Measurement {
+                q_std: 1e-4,
+                differenced_velocity: true,
+                ..Measurement::EXACT
+            }
+        })),
+        one(with("torque limits (peak of the trajectory)", &|c| {
+            c.torque_limit = Some(limit)
+        })),
+        one(with("non-exciting trajectory", &|c| {
+            c.motion = Motion::Joint(quiet);
+            c.q0 = quiet.sample(0.0).q + offset;
+        })),
+    ]
+}

@@ -1,0 +1,373 @@
+//! The generated planar arms against the closed-form Lagrangian of SPEC.md §1–2, the task-space
+//! reference through inverse kinematics, and Nam's law on the perturbed linear model (2.13),
+//! where ξ = H·Δλ holds exactly and ‖Δλ‖ never increases (SPEC.md §5).
+#![allow(dead_code)] // the closed-form module implements more than these tests read
+
+#[path = "support/planar2_closed_form.rs"]
+mod planar2_closed_form;
+
+use dynreg::control::gains::Gains;
+use dynreg::control::nam::{AdaptationForm, ConfigError, Nam, NamConfig, NamState};
+use dynreg::control::reference::{
+    Desired, IkSettings, JointSample, JointTrajectory, Reference, ReferenceStatus, TaskSample,
+    TaskSpace,
+};
+use dynreg::sim::{DormandPrince, Tolerances};
+use dynreg::{Manipulator, Matrix, Vector};
+use dynreg_examples::scenario;
+use dynreg_robots::planar2::Planar2;
+use dynreg_robots::planar2_standard::Planar2Standard;
+
+fn states() -> Vec<(Vector<2>, Vector<2>, Vector<2>)> {
+    let mut out = Vec::new();
+    for k in 0..25 {
+        let a = k as f64 * 0.7;
+        out.push((
+            Vector::<2>::new(a.sin() * 2.5, (1.3 * a).cos() * 2.0),
+            Vector::<2>::new((0.5 * a).cos() * 3.0, a.sin() * -2.0),
+            Vector::<2>::new(a.cos() * 4.0, (2.0 * a).sin() * 5.0),
+        ));
+    }
+    out
+}
+
+#[test]
+fn generated_planar2_is_the_lagrangian_of_spec_section_1() {
+    let closed = planar2_closed_form::Planar2;
+    for (q, qd, u) in states() {
+        for lambda in [Vector::<2>::new(3.0, 30.0), Vector::<2>::new(3.5, 32.0)] {
+            let close = |a: f64, b: f64| (a - b).abs() < 1e-10 * (1.0 + b.abs());
+            let (dg, dc) = (
+                Planar2.mass_matrix(&q, &lambda),
+                closed.mass_matrix(&q, &lambda),
+            );
+            assert!(dg.iter().zip(dc.iter()).all(|(a, b)| close(*a, *b)));
+            let (cg, cc) = (
+                Planar2.coriolis(&q, &qd, &lambda),
+                closed.coriolis(&q, &qd, &lambda),
+            );
+            assert!(cg.iter().zip(cc.iter()).all(|(a, b)| close(*a, *b)));
+            let (gg, gc) = (Planar2.gravity(&q, &lambda), closed.gravity(&q, &lambda));
+            assert!(gg.iter().zip(gc.iter()).all(|(a, b)| close(*a, *b)));
+        }
+        // W of SPEC §2 (the paper's Ψ with the typos corrected).
+        let w = Planar2.regressor(&q, &qd, &u);
+        let (l1, l2, g) = (0.5, 0.5, 9.81);
+        let (s2, c2) = q[1].sin_cos();
+        let (c1, c12) = (q[0].cos(), (q[0] + q[1]).cos());
+        let spec = Matrix::<2, 2>::new(
+            u[0] + u[1],
+            0.25 * l2 * l2 * (u[0] + u[1]) + l1 * l2 * c2 * (u[0] + 0.5 * u[1]) + l1 * l1 * u[0]
+                - l1 * l2 * s2 * (0.5 * qd[1] * qd[1] + qd[0] * qd[1])
+                + (0.5 * l2 * c12 + l1 * c1) * g,
+            u[0] + u[1],
+            0.25 * l2 * l2 * (u[0] + u[1])
+                + 0.5 * l1 * l2 * c2 * u[0]
+                + 0.5 * l1 * l2 * s2 * qd[0] * qd[0]
+                + 0.5 * l2 * c12 * g,
+        );
+        assert!(
+            (w - spec).norm() < 1e-10 * (1.0 + spec.norm()),
+            "{w} vs {spec}"
+        );
+        let z = Planar2.tip_pose(&q).translation.vector;
+        let zc = closed.tip_pose(&q).translation.vector;
+        assert!((z - zc).norm() < 1e-12);
+    }
+}
+
+#[test]
+fn generated_standard_model_carries_the_point_mass_payload() {
+    let closed = planar2_closed_form::Planar2Standard;
+    let truth = scenario::standard_with_tip_mass(2.0);
+    let closed_truth = planar2_closed_form::Planar2Standard::with_tip_mass(2.0);
+    for (q, qd, qdd) in states() {
+        let a = Planar2Standard.inverse_dynamics(&q, &qd, &qdd, &truth);
+        let b = closed.inverse_dynamics(&q, &qd, &qdd, &closed_truth);
+        assert!((a - b).norm() < 1e-10 * (1.0 + b.norm()), "{a} vs {b}");
+        // And the nominal link is the paper's arm at [3, 30].
+        let n = Planar2Standard.inverse_dynamics(&q, &qd, &qdd, &Planar2Standard.nominal());
+        let p = Planar2.inverse_dynamics(&q, &qd, &qdd, &scenario::paper_initial());
+        assert!((n - p).norm() < 1e-10 * (1.0 + p.norm()));
+    }
+}
+
+#[test]
+fn task_space_reference_recovers_the_joint_trajectory() {
+    // r(t) = G(q_d(t)) of a known joint trajectory; IK with the generated Jacobian and J̇q̇ must
+    // give back q_d, q̇_d, q̈_d.
+    let joint = |t: f64| JointSample {
+        q: Vector::<2>::new(0.6 + 0.3 * t.sin(), 1.2 + 0.4 * (0.7 * t).cos()),
+        qd: Vector::<2>::new(0.3 * t.cos(), -0.28 * (0.7 * t).sin()),
+        qdd: Vector::<2>::new(-0.3 * t.sin(), -0.196 * (0.7 * t).cos()),
+    };
+    let task = move |t: f64| {
+        let s = joint(t);
+        let j = Planar2.tip_jacobian(&s.q);
+        let jdqd = Planar2.tip_jacobian_dot_qd(&s.q, &s.qd);
+        let p = Planar2.tip_pose(&s.q).translation.vector;
+        let rd = j * s.qd;
+        let rdd = j * s.qdd + jdqd;
+        TaskSample {
+            r: Vector::<2>::new(p[0], p[1]),
+            rd: Vector::<2>::new(rd[0], rd[1]),
+            rdd: Vector::<2>::new(rdd[0], rdd[1]),
+        }
+    };
+    let mut reference = TaskSpace::new(
+        Planar2,
+        scenario::planar_task(),
+        task,
+        Vector::<2>::new(0.5, 1.0),
+        IkSettings::default(),
+    );
+    for k in 0..200 {
+        let t = k as f64 * 0.05;
+        let (desired, status) = reference.desired(t);
+        assert_eq!(status, ReferenceStatus::Ok);
+        let Desired::Joint(s) = desired else {
+            panic!("a task reference yields joint samples")
+        };
+        let want = joint(t);
+        assert!((s.q - want.q).norm() < 1e-9, "t = {t}");
+        assert!((s.qd - want.qd).norm() < 1e-8, "t = {t}");
+        assert!((s.qdd - want.qdd).norm() < 1e-7, "t = {t}");
+    }
+}
+
+#[test]
+fn configuration_errors_are_reported() {
+    let g = scenario::paper_gains();
+    let l = scenario::paper_initial();
+    let r = || scenario::paper_reference();
+    assert_eq!(
+        Nam::new(Planar2, r(), NamConfig::new(g, -1.0, l)).err(),
+        Some(ConfigError::Kappa)
+    );
+    let mut cfg = NamConfig::new(g, 1.0, l);
+    cfg.delta0 = 0.0;
+    assert_eq!(Nam::new(Planar2, r(), cfg).err(), Some(ConfigError::Delta0));
+    let cfg = NamConfig::new(g, 1.0, Vector::<2>::new(f64::NAN, 1.0));
+    assert_eq!(
+        Nam::new(Planar2, r(), cfg).err(),
+        Some(ConfigError::Parameters)
+    );
+    let nam = Nam::new(Planar2, r(), NamConfig::new(g, 1.0, l)).unwrap();
+    assert_eq!(
+        nam.sampled(-1.0, dynreg::control::nam::DiscreteUpdate::Implicit)
+            .err(),
+        Some(ConfigError::Period)
+    );
+}
+
+#[test]
+fn state_round_trips_through_its_flat_form() {
+    let mut s = NamState::<2, 2>::zeros();
+    let mut counter = 0.0;
+    let mut next = || {
+        counter += 1.0;
+        counter
+    };
+    s.lambda = Vector::<2>::from_fn(|_, _| next());
+    s.chi_q = Matrix::<2, 2>::from_fn(|_, _| next());
+    s.chi_v = Matrix::<2, 2>::from_fn(|_, _| next());
+    s.free_q = Vector::<2>::from_fn(|_, _| next());
+    s.r = Matrix::<2, 2>::from_fn(|_, _| next());
+    let mut flat = vec![0.0; NamState::<2, 2>::LEN];
+    s.write(&mut flat);
+    assert_eq!(NamState::<2, 2>::read(&flat), s);
+}
+
+/// The law's continuous-time evaluation and state derivative, as a closure.
+type LawDerivative<'a> = dyn FnMut(
+        f64,
+        &Vector<2>,
+        &Vector<2>,
+        &NamState<2, 2>,
+    ) -> (dynreg::control::nam::NamEvaluation<2, 2>, NamState<2, 2>)
+    + 'a;
+
+/// Integrates the perturbed linear model ẋ = Acl x + B(v + Ψ̄Δλ), Δλ = λ̂ − λ, with the law, and
+/// checks ξ = HΔλ and the monotone decrease of ‖Δλ‖ along the way.
+fn perturbed_linear_model(form: AdaptationForm, reference_is_joint: bool) {
+    let truth = scenario::paper_truth();
+    let mut cfg = NamConfig::new(scenario::paper_gains(), 50.0, scenario::paper_initial());
+    cfg.form = form;
+    let joint = |t: f64| JointSample {
+        q: Vector::<2>::new(0.5 + 0.4 * t.sin(), 1.0 + 0.3 * (1.3 * t).cos()),
+        qd: Vector::<2>::new(0.4 * t.cos(), -0.39 * (1.3 * t).sin()),
+        qdd: Vector::<2>::new(-0.4 * t.sin(), -0.507 * (1.3 * t).cos()),
+    };
+    let q0 = Vector::<2>::new(0.9, 0.7);
+    let qd0 = Vector::<2>::new(0.1, -0.2);
+    let check = |nam: &mut LawDerivative<'_>, initial: NamState<2, 2>| {
+        let n = NamState::<2, 2>::LEN;
+        let mut y = vec![0.0; 4 + n];
+        y[..2].copy_from_slice(q0.as_slice());
+        y[2..4].copy_from_slice(qd0.as_slice());
+        initial.write(&mut y[4..]);
+        let mut integrator = DormandPrince::new(
+            Tolerances {
+                rtol: 1e-10,
+                atol: 1e-12,
+                max_step: 0.01,
+            },
+            4 + n,
+        );
+        let mut previous = (initial.lambda - truth).norm();
+        let mut worst_identity = 0.0_f64;
+        for k in 1..=300 {
+            let (t0, t1) = ((k - 1) as f64 * 0.02, k as f64 * 0.02);
+            integrator
+                .integrate(
+                    |t, yy, dy| {
+                        let q = Vector::<2>::new(yy[0], yy[1]);
+                        let qd = Vector::<2>::new(yy[2], yy[3]);
+                        let s = NamState::<2, 2>::read(&yy[4..]);
+                        let (ev, ds) = nam(t, &q, &qd, &s);
+                        let qdd = ev.u + ev.psi * (s.lambda - truth);
+                        dy[..2].copy_from_slice(qd.as_slice());
+                        dy[2..4].copy_from_slice(qdd.as_slice());
+                        ds.write(&mut dy[4..]);
+                    },
+                    t0,
+                    t1,
+                    &mut y,
+                )
+                .unwrap();
+            let q = Vector::<2>::new(y[0], y[1]);
+            let qd = Vector::<2>::new(y[2], y[3]);
+            let s = NamState::<2, 2>::read(&y[4..]);
+            let (ev, _) = nam(t1, &q, &qd, &s);
+            assert!(ev.output.status.is_ok());
+            if form == AdaptationForm::Riccati {
+                // (3.12) integrated keeps R = (HHᵀ + δ0 I)⁻¹.
+                let direct = (s.chi_q * s.chi_q.transpose() + Matrix::<2, 2>::identity() * 1e-3)
+                    .try_inverse()
+                    .unwrap();
+                let gap = (s.r - direct).norm() / direct.norm();
+                assert!(
+                    gap < 1e-6,
+                    "t = {t1}: relative ‖R − (HHᵀ + δ0 I)⁻¹‖ = {gap}"
+                );
+            }
+            let identity = (ev.xi - s.chi_q * (s.lambda - truth)).norm();
+            worst_identity = worst_identity.max(identity);
+            let error = (s.lambda - truth).norm();
+            assert!(
+                error <= previous + 1e-9,
+                "t = {t1}: ‖Δλ‖ {error} > {previous}"
+            );
+            previous = error;
+        }
+        assert!(worst_identity < 1e-7, "max ‖ξ − HΔλ‖ = {worst_identity}");
+        // And the estimate has moved a good way toward the truth.
+        assert!(
+            previous < 0.5 * (scenario::paper_initial() - truth).norm(),
+            "{previous}"
+        );
+    };
+    if reference_is_joint {
+        let mut nam = Nam::new(Planar2, JointTrajectory(joint), cfg).unwrap();
+        let initial = nam.initial(0.0, &q0, &qd0);
+        check(&mut |t, q, qd, s| nam.derivative(t, q, qd, s), initial);
+    } else {
+        let mut nam = Nam::new(Planar2, scenario::paper_reference(), cfg).unwrap();
+        let initial = nam.initial(0.0, &q0, &qd0);
+        check(&mut |t, q, qd, s| nam.derivative(t, q, qd, s), initial);
+    }
+}
+
+#[test]
+fn on_the_perturbed_linear_model_xi_is_h_times_the_error_and_the_error_never_grows() {
+    perturbed_linear_model(AdaptationForm::Direct, false);
+    perturbed_linear_model(AdaptationForm::Riccati, false);
+    perturbed_linear_model(AdaptationForm::Direct, true);
+}
+
+#[test]
+fn gains_other_than_the_papers_work_too() {
+    // A coupled Hurwitz K: the adaptive run still finds the truth.
+    let gains = Gains::new(
+        Matrix::<2, 2>::new(-4.0, 0.5, 0.2, -3.0),
+        Matrix::<2, 2>::new(-4.0, 0.0, 0.3, -3.5),
+    )
+    .unwrap();
+    let mut nam = Nam::new(
+        Planar2,
+        scenario::paper_reference(),
+        NamConfig::new(gains, 1000.0, scenario::paper_initial()),
+    )
+    .unwrap();
+    let run = dynreg::sim::run_continuous(
+        &scenario::paper_plant(),
+        &mut nam,
+        &scenario::q0(),
+        &Vector::zeros(),
+        &scenario::paper_sim_config(),
+    )
+    .unwrap();
+    let last = run.records.last().unwrap();
+    assert!((last.lambda_hat - scenario::paper_truth()).norm() < 1e-4);
+}
+
+/// The sampled law on the sampled perturbed linear model: the double integrator under a
+/// zero-order hold with acceleration u_k + Ψ̄_k(λ̂_k − λ), u_k = K x_k + v_k. There the
+/// sampled-loop filters are exact, so ξ_k = H_k Δλ_k and the implicit update contracts ‖Δλ‖ at
+/// every step for any κh, while forward Euler at κh = 5 diverges.
+fn sampled_linear_model(
+    update: dynreg::control::nam::DiscreteUpdate,
+    kappa: f64,
+    h: f64,
+) -> Vec<f64> {
+    use dynreg::control::SampledController;
+    let truth = scenario::paper_truth();
+    let gains = scenario::paper_gains();
+    let cfg = NamConfig::new(gains, kappa, scenario::paper_initial());
+    let mut sampled = Nam::new(Planar2, scenario::paper_reference(), cfg)
+        .unwrap()
+        .sampled(h, update)
+        .unwrap();
+    let (mut q, mut qd) = (scenario::q0(), Vector::<2>::zeros());
+    sampled.reset(0.0, &q, &qd);
+    let mut errors = vec![(scenario::paper_initial() - truth).norm()];
+    for k in 0..(4.0 / h) as usize {
+        let t = k as f64 * h;
+        let out = sampled.step(t, &q, &qd);
+        let lambda = out.lambda_hat;
+        if !lambda.iter().all(|x| x.is_finite()) || out.status.mass_matrix_fallback {
+            errors.push(f64::INFINITY);
+            break;
+        }
+        let u = gains.feedback(&q, &qd) + scenario::v_ext(t);
+        let d = Planar2.mass_matrix(&q, &lambda);
+        let psi = d.cholesky().unwrap().solve(&Planar2.regressor(&q, &qd, &u));
+        let a = u + psi * (lambda - truth);
+        q += qd * h + a * (0.5 * h * h);
+        qd += a * h;
+        errors.push((lambda - truth).norm());
+    }
+    errors
+}
+
+#[test]
+fn sampled_law_on_the_sampled_linear_model_is_stable_for_large_kappa_h() {
+    use dynreg::control::nam::DiscreteUpdate;
+    for (kappa, h) in [(1000.0, 5e-3), (1000.0, 2e-2), (50.0, 1e-3)] {
+        let errors = sampled_linear_model(DiscreteUpdate::Implicit, kappa, h);
+        for pair in errors.windows(2) {
+            assert!(pair[1] <= pair[0] + 1e-9, "κ {kappa}, h {h}: {pair:?}");
+        }
+        assert!(
+            *errors.last().unwrap() < 0.1 * errors[0],
+            "κ {kappa}, h {h}: {:?}",
+            errors.last()
+        );
+    }
+    let euler = sampled_linear_model(DiscreteUpdate::ForwardEuler, 1000.0, 5e-3);
+    let worst = euler.iter().fold(0.0_f64, |m, e| m.max(*e));
+    assert!(
+        worst > 10.0 * euler[0],
+        "forward Euler at κh = 5 stayed within {worst}"
+    );
+}

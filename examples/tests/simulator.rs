@@ -1,0 +1,205 @@
+//! The closed-loop simulator: integrator accuracy, payload change, torque limits, noise, and the
+//! law's modifications being the identity when off.
+
+use dynreg::control::nam::{AdaptationForm, Nam, NamConfig};
+use dynreg::control::robust::Modifications;
+use dynreg::sim::{self, DormandPrince, Noise, SimConfig, Tolerances};
+use dynreg::{Manipulator, Vector};
+use dynreg_examples::scenario;
+use dynreg_robots::planar2::Planar2;
+
+#[test]
+fn dormand_prince_meets_its_tolerance_and_lands_on_the_end_time() {
+    // y'' = −y, y(0) = 1, y'(0) = 0: y = cos t.
+    for rtol in [1e-6, 1e-9, 1e-11] {
+        let tol = Tolerances {
+            rtol,
+            atol: rtol * 1e-2,
+            max_step: 1.0,
+        };
+        let mut dp = DormandPrince::new(tol, 2);
+        let mut y = [1.0, 0.0];
+        let mut t = 0.0;
+        for k in 1..=20 {
+            let t1 = k as f64 * 0.5;
+            dp.integrate(
+                |_, y, dy| {
+                    dy[0] = y[1];
+                    dy[1] = -y[0];
+                },
+                t,
+                t1,
+                &mut y,
+            )
+            .unwrap();
+            t = t1;
+        }
+        let error = (y[0] - 10.0_f64.cos()).abs() + (y[1] + 10.0_f64.sin()).abs();
+        // Global error over 10 s stays within a small multiple of the local tolerance.
+        assert!(error < 200.0 * rtol, "rtol {rtol}: error {error}");
+        assert!(dp.stats().accepted > 0);
+    }
+}
+
+#[test]
+fn payload_change_is_tracked_by_the_adaptation() {
+    let after = scenario::paper_lambda(4.0, 34.0);
+    let plant = scenario::paper_plant().with_change(10.0, after);
+    let mut nam = scenario::paper_controller(scenario::KAPPA, AdaptationForm::Direct);
+    let config = SimConfig::new(25.0, 0.01, scenario::planar_task());
+    let run =
+        sim::run_continuous(&plant, &mut nam, &scenario::q0(), &Vector::zeros(), &config).unwrap();
+    let at = |t: f64| run.records.iter().find(|r| (r.t - t).abs() < 1e-9).unwrap();
+    assert!((at(9.99).lambda_hat - scenario::paper_truth()).norm() < 1e-5);
+    // Just after the change the estimate is still the old truth, then it moves to the new one.
+    assert!((at(10.0).lambda_hat - scenario::paper_truth()).norm() < 1e-5);
+    assert!(
+        (at(25.0).lambda_hat - after).norm() < 1e-4,
+        "{:?}",
+        at(25.0).lambda_hat
+    );
+    assert!(sim::window(&run.records, 20.0, 25.0, None).task_rms < 1e-4);
+}
+
+#[test]
+fn torque_limits_are_applied() {
+    let mut config = scenario::paper_sim_config();
+    config.torque_limit = Some(Vector::<2>::new(250.0, 1000.0));
+    let run = scenario::nonadaptive(&config).unwrap();
+    assert!(run.records.iter().all(|r| r.torque[0].abs() <= 250.0));
+    // The unlimited run needs about 340 N·m at joint 1 early on, so the limit is active.
+    assert!(run.records.iter().any(|r| r.torque[0].abs() == 250.0));
+    // Nam's law told of the saturation feeds the defect D̂⁻¹(τ_clipped − τ) into its free
+    // response, so the clipping is not mistaken for a parameter error: it converges as without
+    // the limit. Without that the same run ends far from the truth (see the unaware case).
+    let mut cfg = NamConfig::new(scenario::paper_gains(), 1000.0, scenario::paper_initial());
+    cfg.modifications = Some(Modifications {
+        saturation: Some(dynreg::control::robust::Saturation {
+            limit: Vector::<2>::new(250.0, 1000.0),
+            hold_adaptation: false,
+        }),
+        ..Modifications::none()
+    });
+    let mut nam = Nam::new(Planar2, scenario::paper_reference(), cfg).unwrap();
+    let run = sim::run_continuous(
+        &scenario::paper_plant(),
+        &mut nam,
+        &scenario::q0(),
+        &Vector::zeros(),
+        &config,
+    )
+    .unwrap();
+    assert!(run.records.iter().any(|r| r.status.torque_saturated));
+    assert!(run.records.iter().all(|r| r.torque[0].abs() <= 250.0));
+    let last = run.records.last().unwrap();
+    assert!(
+        (last.lambda_hat - scenario::paper_truth()).norm() < 1e-4,
+        "{:?}",
+        last.lambda_hat
+    );
+    // Unaware of the limit (plant clips, law does not know), the same law fails: the integrator
+    // stops where D̂ degenerates or λ̂ ends far off.
+    let unaware = scenario::adaptive(AdaptationForm::Direct, &config);
+    match unaware {
+        Err(_) => {}
+        Ok(run) => {
+            let last = run.records.last().unwrap();
+            assert!((last.lambda_hat - scenario::paper_truth()).norm() > 0.1);
+        }
+    }
+}
+
+#[test]
+fn noise_is_seeded_and_the_law_tolerates_it() {
+    let mut config = scenario::paper_sim_config();
+    config.noise = Some(Noise {
+        q_std: 1e-5,
+        qd_std: 1e-4,
+        seed: 7,
+    });
+    let a = scenario::adaptive(AdaptationForm::Direct, &config).unwrap();
+    let b = scenario::adaptive(AdaptationForm::Direct, &config).unwrap();
+    assert_eq!(a.records, b.records);
+    let last = a.records.last().unwrap();
+    assert!(
+        (last.lambda_hat - scenario::paper_truth()).norm() < 0.1,
+        "{:?}",
+        last.lambda_hat
+    );
+    assert!(sim::window(&a.records, 15.0, 20.0, None).task_rms < 1e-3);
+    let clean = scenario::adaptive(AdaptationForm::Direct, &scenario::paper_sim_config()).unwrap();
+    assert_ne!(a.records, clean.records);
+}
+
+#[test]
+fn modifications_that_are_all_off_change_nothing() {
+    let config = scenario::paper_sim_config();
+    let run = |mods: Option<Modifications<2, 2>>, sampled: bool| {
+        let mut cfg = NamConfig::new(scenario::paper_gains(), 1000.0, scenario::paper_initial());
+        cfg.modifications = mods;
+        let nam = Nam::new(Planar2, scenario::paper_reference(), cfg).unwrap();
+        if sampled {
+            let mut s = nam
+                .sampled(1e-3, dynreg::control::nam::DiscreteUpdate::Implicit)
+                .unwrap();
+            sim::run_sampled(
+                &scenario::paper_plant(),
+                &mut s,
+                &scenario::q0(),
+                &Vector::zeros(),
+                &config,
+            )
+            .unwrap()
+        } else {
+            let mut nam = nam;
+            sim::run_continuous(
+                &scenario::paper_plant(),
+                &mut nam,
+                &scenario::q0(),
+                &Vector::zeros(),
+                &config,
+            )
+            .unwrap()
+        }
+    };
+    for sampled in [false, true] {
+        let plain = run(None, sampled);
+        let off = run(Some(Modifications::none()), sampled);
+        assert_eq!(plain.records, off.records, "sampled {sampled}");
+    }
+    assert_eq!(Planar2.nominal(), scenario::paper_initial());
+}
+
+#[test]
+fn window_metrics_are_rms_and_max_over_the_window() {
+    use dynreg::control::Status;
+    use dynreg::sim::Record;
+    // ‖z − r‖ = 0.1·k and ‖q − q_d‖ = 0.2·k at t = k, k = 0..=4; torque (k, −2k).
+    let records: Vec<Record<2, 2>> = (0..=4)
+        .map(|k| {
+            let k = k as f64;
+            Record {
+                t: k,
+                q: Vector::<2>::new(0.2 * k, 0.0),
+                qd: Vector::<2>::zeros(),
+                q_desired: Vector::<2>::zeros(),
+                z: Vector::<2>::new(0.0, 0.1 * k),
+                r: Vector::<2>::zeros(),
+                lambda_hat: Vector::<2>::new(k, 1.0),
+                torque: Vector::<2>::new(k, -2.0 * k),
+                status: Status::default(),
+            }
+        })
+        .collect();
+    let truth = Vector::<2>::new(1.0, 1.0);
+    let m = sim::window(&records, 1.0, 3.0, Some(&truth));
+    assert_eq!(m.samples, 3);
+    let rms = |a: f64| (a * a * (1.0 + 4.0 + 9.0) / 3.0).sqrt();
+    assert!((m.task_rms - rms(0.1)).abs() < 1e-15);
+    assert!((m.joint_rms - rms(0.2)).abs() < 1e-15);
+    assert!((m.task_max - 0.3).abs() < 1e-15);
+    assert!((m.joint_max - 0.6).abs() < 1e-15);
+    assert_eq!(m.peak_torque, 6.0);
+    assert_eq!(m.final_parameter_error, Some(2.0));
+    assert_eq!(m.flagged, 0);
+}

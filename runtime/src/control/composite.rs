@@ -1,0 +1,623 @@
+//! Composite adaptive control (Slotine and Li, "Composite adaptive control of robot
+//! manipulators", Automatica 1989): the Slotine–Li tracking law driven by the sliding error s
+//! and by a filtered prediction error of the torque.
+//!
+//! Torque: as [`SlotineLi`](crate::control::slotine_li::SlotineLi),
+//! τ = Y(q, q̇, q̇r, q̈r)λ̂ + known − K_D s.
+//!
+//! Prediction without q̈. Lagrange's equation in momentum form, p = D(q)q̇:
+//! τ = ṗ − Ḋq̇ + C(q,q̇) + g(q) (C the Coriolis vector with friction), each term linear in λ:
+//! p = Ψ̃_D(q,q̇)λ + D̃q̇; Ḋq̇ from a central difference of that map along q̇ (q ± εq̇ with
+//! ‖εq̇‖∞ = [`CompositeConfig::difference_step`]); C + g = `regressor(q, q̇, 0)`λ + `known(q, q̇, 0)`.
+//! Through the low-pass f = a/(s + a), f∗ṗ = a(p − f∗p) when the filter of p starts at p(0), so
+//! f∗τ = W_f λ + k_f with W_f = a(Ψ_p − f∗Ψ_p) + f∗(−Ψ_Ḋ + Ψ_Cg), all computable from q, q̇, τ.
+//! Prediction error e = (W_f λ̂ − (f∗τ − k_f))/m, m² = 1 + ν‖W_f‖²_F, W̄ = W_f/m.
+//!
+//! Estimators ([`Estimator`]):
+//! - gradient: dλ̂/dt = −Γ(Yᵀs + γ_p W̄ᵀe);
+//! - least squares with bounded-gain forgetting: dλ̂/dt = −G(Yᵀs + W̄ᵀe),
+//!   dG/dt = β(t)G − G W̄ᵀW̄ G, β(t) = β0(1 − tr G / k0) clamped at ≥ 0, G(0) = g0·Γ (so G stays
+//!   bounded by tr G ≤ k0 and keeps adapting when excitation returns).
+//!
+//! Sampled form: the torque with λ̂_k is held over the period; the first-order filters advance
+//! by their exact ZOH discretization (α = e^{−ah}); G by the information form
+//! G⁺ = (G⁻¹ + hW̄ᵀW̄)⁻¹ = G − GW̄ᵀ(I/h + W̄GW̄ᵀ)⁻¹W̄G (an N×N solve), scaled by (1 + hβ);
+//! λ̂_{k+1} = λ̂_k − hG⁺(Yᵀs + W̄ᵀe), through
+//! [`Modifications::sampled_update`](crate::control::robust::Modifications::sampled_update).
+
+use crate::control::filters::{self, DiscreteFilter};
+use crate::control::reference::Reference;
+use crate::control::slotine_li::{
+    LawConfigError, Sliding, SlotineLiConfig, desired_motion, sliding,
+};
+use crate::control::{self as ctl, ContinuousController, ControlOutput, SampledController};
+use crate::manipulator::{Manipulator, Matrix, Vector};
+
+/// The estimator of the prediction term.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Estimator {
+    /// Normalized gradient: Γ from the tracking configuration, prediction weight γ_p.
+    Gradient {
+        /// γ_p ≥ 0.
+        prediction_weight: f64,
+    },
+    /// Least squares with bounded-gain forgetting (G replaces Γ in both terms).
+    LeastSquares {
+        /// G(0) = g0·Γ (Γ of the tracking configuration), g0 > 0.
+        initial_gain: f64,
+        /// β0 ≥ 0 (1/s).
+        forgetting: f64,
+        /// k0 > 0: bound on tr G; forgetting acts only while tr G < k0 (choose k0 > g0·tr Γ).
+        max_trace: f64,
+    },
+}
+
+/// Configuration of [`Composite`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompositeConfig<const N: usize, const P: usize> {
+    /// Λ, K_D, Γ, λ̂(0), reference gains and robust modifications, as for Slotine–Li.
+    pub tracking: SlotineLiConfig<N, P>,
+    /// Bandwidth a of the prediction filter a/(s + a) (rad/s), > 0.
+    pub filter_bandwidth: f64,
+    /// ν ≥ 0 of the normalization m² = 1 + ν‖W_f‖².
+    pub normalization: f64,
+    /// The estimator.
+    pub estimator: Estimator,
+    /// Largest joint displacement ‖εq̇‖∞ of the central difference for Ḋq̇.
+    pub difference_step: f64,
+}
+
+impl<const N: usize, const P: usize> CompositeConfig<N, P> {
+    /// Composite law over `tracking` with a = 10 rad/s, ν = 1, ε = 1e-5 and `estimator`.
+    pub fn new(tracking: SlotineLiConfig<N, P>, estimator: Estimator) -> Self {
+        Self {
+            tracking,
+            filter_bandwidth: 10.0,
+            normalization: 1.0,
+            estimator,
+            difference_step: 1e-5,
+        }
+    }
+
+    /// Checks every setting.
+    pub fn validate(&self) -> Result<(), LawConfigError> {
+        self.tracking.validate()?;
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let non_negative = |x: f64| x.is_finite() && x >= 0.0;
+        let estimator_ok = match self.estimator {
+            Estimator::Gradient { prediction_weight } => non_negative(prediction_weight),
+            Estimator::LeastSquares {
+                initial_gain,
+                forgetting,
+                max_trace,
+            } => positive(initial_gain) && non_negative(forgetting) && positive(max_trace),
+        };
+        if estimator_ok
+            && positive(self.filter_bandwidth)
+            && non_negative(self.normalization)
+            && positive(self.difference_step)
+        {
+            Ok(())
+        } else {
+            Err(LawConfigError::Estimator)
+        }
+    }
+
+    fn uses_gain_matrix(&self) -> bool {
+        matches!(self.estimator, Estimator::LeastSquares { .. })
+    }
+}
+
+/// The state of a composite controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompositeState<const N: usize, const P: usize> {
+    /// λ̂ (P).
+    pub lambda: Vector<P>,
+    /// q_d, q̇_d of the paper's reference form (N each).
+    pub ref_q: Vector<N>,
+    /// q̇_d.
+    pub ref_v: Vector<N>,
+    /// f∗Ψ_p (N×P), Ψ_p = Ψ̃_D(q, q̇).
+    pub momentum_regressor: Matrix<N, P>,
+    /// f∗(D̃q̇) (N).
+    pub momentum_known: Vector<N>,
+    /// f∗(−Ψ_Ḋ + Ψ_Cg) (N×P).
+    pub rest_regressor: Matrix<N, P>,
+    /// f∗(−k_Ḋ + k_Cg) (N).
+    pub rest_known: Vector<N>,
+    /// f∗τ (N).
+    pub torque: Vector<N>,
+    /// G (P×P), least squares only (flat state omits it for the gradient estimator).
+    pub gain: Matrix<P, P>,
+}
+
+impl<const N: usize, const P: usize> CompositeState<N, P> {
+    /// Flat length without G: P + 5N + 2NP.
+    pub const LEN_GRADIENT: usize = P + 5 * N + 2 * N * P;
+    /// Flat length with G: [`LEN_GRADIENT`](Self::LEN_GRADIENT) + P².
+    pub const LEN_LEAST_SQUARES: usize = Self::LEN_GRADIENT + P * P;
+
+    fn zeros() -> Self {
+        Self {
+            lambda: Vector::zeros(),
+            ref_q: Vector::zeros(),
+            ref_v: Vector::zeros(),
+            momentum_regressor: Matrix::zeros(),
+            momentum_known: Vector::zeros(),
+            rest_regressor: Matrix::zeros(),
+            rest_known: Vector::zeros(),
+            torque: Vector::zeros(),
+            gain: Matrix::zeros(),
+        }
+    }
+
+    /// Writes the flat form (fields in declaration order, G only if `with_gain`).
+    pub fn write(&self, out: &mut [f64], with_gain: bool) {
+        let gain: &[f64] = if with_gain { self.gain.as_slice() } else { &[] };
+        ctl::pack(
+            out,
+            &[
+                self.lambda.as_slice(),
+                self.ref_q.as_slice(),
+                self.ref_v.as_slice(),
+                self.momentum_regressor.as_slice(),
+                self.momentum_known.as_slice(),
+                self.rest_regressor.as_slice(),
+                self.rest_known.as_slice(),
+                self.torque.as_slice(),
+                gain,
+            ],
+        );
+    }
+
+    /// Reads the flat form.
+    pub fn read(flat: &[f64], with_gain: bool) -> Self {
+        let mut s = Self::zeros();
+        let mut it = flat.iter();
+        ctl::unpack(&mut s.lambda, &mut it);
+        ctl::unpack(&mut s.ref_q, &mut it);
+        ctl::unpack(&mut s.ref_v, &mut it);
+        ctl::unpack(&mut s.momentum_regressor, &mut it);
+        ctl::unpack(&mut s.momentum_known, &mut it);
+        ctl::unpack(&mut s.rest_regressor, &mut it);
+        ctl::unpack(&mut s.rest_known, &mut it);
+        ctl::unpack(&mut s.torque, &mut it);
+        if with_gain {
+            ctl::unpack(&mut s.gain, &mut it);
+        }
+        s
+    }
+}
+
+/// The terms of the prediction equation at one (q, q̇).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PredictionTerms<const N: usize, const P: usize> {
+    /// Ψ_p = Ψ̃_D(q, q̇) (N×P).
+    pub momentum_regressor: Matrix<N, P>,
+    /// D̃(q)q̇ (N).
+    pub momentum_known: Vector<N>,
+    /// −Ψ_Ḋ + Ψ_Cg (N×P).
+    pub rest_regressor: Matrix<N, P>,
+    /// −k_Ḋ + k_Cg (N).
+    pub rest_known: Vector<N>,
+}
+
+/// Ψ_p, D̃q̇, and the rest of τ = ṗ − Ḋq̇ + C + g at (q, q̇); `step` is ‖εq̇‖∞.
+pub fn prediction_terms<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    model: &M,
+    q: &Vector<N>,
+    qd: &Vector<N>,
+    step: f64,
+) -> PredictionTerms<N, P> {
+    let zero = Vector::<N>::zeros();
+    let tilde_d = |q: &Vector<N>| model.known(q, &zero, qd) - model.known(q, &zero, &zero);
+    let momentum_regressor = model.regressor_mass(q, qd);
+    let momentum_known = tilde_d(q);
+    let mut rest_regressor = model.regressor(q, qd, &zero);
+    let mut rest_known = model.known(q, qd, &zero);
+    let speed = qd.amax();
+    if speed > 0.0 && speed.is_finite() {
+        let eps = step / speed;
+        let (plus, minus) = (q + qd * eps, q - qd * eps);
+        let scale = 1.0 / (2.0 * eps);
+        rest_regressor -=
+            (model.regressor_mass(&plus, qd) - model.regressor_mass(&minus, qd)) * scale;
+        rest_known -= (tilde_d(&plus) - tilde_d(&minus)) * scale;
+    }
+    PredictionTerms {
+        momentum_regressor,
+        momentum_known,
+        rest_regressor,
+        rest_known,
+    }
+}
+
+/// Everything one evaluation of the composite law produces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompositeEvaluation<const N: usize, const P: usize> {
+    /// Torque (after saturation), q_d, λ̂, status.
+    pub output: ControlOutput<N, P>,
+    /// Y(q, q̇, q̇r, q̈r) (N×P).
+    pub regressor: Matrix<N, P>,
+    /// Sliding variables.
+    pub sliding: Sliding<N>,
+    /// The prediction terms at (q, q̇).
+    pub terms: PredictionTerms<N, P>,
+    /// W̄ = W_f/m (N×P).
+    pub filtered_regressor: Matrix<N, P>,
+    /// e = (W_f λ̂ − (f∗τ − k_f))/m (N).
+    pub prediction_error: Vector<N>,
+    /// Input of the reference filter (N).
+    pub filter_input: Vector<N>,
+    /// Whether the saturation modification clipped the torque.
+    pub saturated: bool,
+}
+
+/// Composite adaptive controller on model `M` following reference `R`.
+pub struct Composite<M, R, const N: usize, const P: usize> {
+    model: M,
+    reference: R,
+    config: CompositeConfig<N, P>,
+}
+
+impl<M, R, const N: usize, const P: usize> Composite<M, R, N, P>
+where
+    M: Manipulator<N, P>,
+    R: Reference<N>,
+{
+    /// Checks the configuration.
+    pub fn new(
+        model: M,
+        reference: R,
+        config: CompositeConfig<N, P>,
+    ) -> Result<Self, LawConfigError> {
+        config.validate()?;
+        Ok(Self {
+            model,
+            reference,
+            config,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &CompositeConfig<N, P> {
+        &self.config
+    }
+
+    /// The state at the start of a run from (q0, q̇0): filters of p start at p(0).
+    pub fn initial(&self, q0: &Vector<N>, qd0: &Vector<N>) -> CompositeState<N, P> {
+        let mut s = CompositeState::zeros();
+        s.lambda = self.config.tracking.lambda0;
+        if ctl::all_finite(q0) && ctl::all_finite(qd0) {
+            let t = prediction_terms(&self.model, q0, qd0, self.config.difference_step);
+            s.momentum_regressor = t.momentum_regressor;
+            s.momentum_known = t.momentum_known;
+        }
+        if let Estimator::LeastSquares { initial_gain, .. } = self.config.estimator {
+            s.gain = Matrix::from_diagonal(&self.config.tracking.gamma) * initial_gain;
+        }
+        s
+    }
+
+    /// The torque law and the prediction error at (t, q, q̇) in `state`; `applied_torque` is
+    /// not needed: the filtered torque is in the state.
+    pub fn evaluate_law(
+        &mut self,
+        t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        state: &CompositeState<N, P>,
+    ) -> CompositeEvaluation<N, P> {
+        let tracking = &self.config.tracking;
+        let desired = desired_motion(
+            &mut self.reference,
+            tracking.reference_gains.as_ref(),
+            t,
+            &state.ref_q,
+            &state.ref_v,
+        );
+        let mut status = desired.status;
+        let mut ev = CompositeEvaluation {
+            output: ControlOutput {
+                torque: Vector::zeros(),
+                q_desired: desired.joint.q,
+                lambda_hat: state.lambda,
+                status,
+            },
+            regressor: Matrix::zeros(),
+            sliding: Sliding {
+                qd_r: Vector::zeros(),
+                qdd_r: Vector::zeros(),
+                s: Vector::zeros(),
+            },
+            terms: PredictionTerms {
+                momentum_regressor: Matrix::zeros(),
+                momentum_known: Vector::zeros(),
+                rest_regressor: Matrix::zeros(),
+                rest_known: Vector::zeros(),
+            },
+            filtered_regressor: Matrix::zeros(),
+            prediction_error: Vector::zeros(),
+            filter_input: desired.filter_input,
+            saturated: false,
+        };
+        let j = &desired.joint;
+        if !(ctl::all_finite(q)
+            && ctl::all_finite(qd)
+            && ctl::all_finite(&j.q)
+            && ctl::all_finite(&j.qd)
+            && ctl::all_finite(&j.qdd))
+        {
+            status.input_not_finite = true;
+            ev.output.status = status;
+            ev.filter_input = Vector::zeros();
+            return ev;
+        }
+        let sl = sliding(&tracking.lambda, q, qd, j);
+        let y = self.model.regressor_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
+        let known = self.model.known_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
+        let feedback = tracking.kd * sl.s;
+        let mut torque = y * state.lambda + known - feedback;
+        if !ctl::all_finite(&torque) {
+            status.torque_replaced = true;
+            torque = y * tracking.lambda0 + known - feedback;
+            if !ctl::all_finite(&torque) {
+                torque = Vector::zeros();
+            }
+        }
+        let limited = tracking.modifications.limit_torque(&torque);
+        let terms = prediction_terms(&self.model, q, qd, self.config.difference_step);
+        let a = self.config.filter_bandwidth;
+        let w = (terms.momentum_regressor - state.momentum_regressor) * a + state.rest_regressor;
+        let k = (terms.momentum_known - state.momentum_known) * a + state.rest_known;
+        let m = libm::sqrt(1.0 + self.config.normalization * w.norm_squared());
+        let (w_bar, e) = if m.is_finite() && ctl::all_finite(&w) && ctl::all_finite(&k) {
+            (w / m, (w * state.lambda - (state.torque - k)) / m)
+        } else {
+            (Matrix::zeros(), Vector::zeros())
+        };
+        status.torque_saturated = limited.saturated;
+        ev.output.torque = limited.torque;
+        ev.output.status = status;
+        ev.saturated = limited.saturated;
+        ev.regressor = if ctl::all_finite(&y) {
+            y
+        } else {
+            Matrix::zeros()
+        };
+        ev.sliding = sl;
+        ev.terms = terms;
+        ev.filtered_regressor = w_bar;
+        ev.prediction_error = if ctl::all_finite(&e) {
+            e
+        } else {
+            Vector::zeros()
+        };
+        ev
+    }
+
+    /// The combined error direction Yᵀs + weight·W̄ᵀe (before the gain).
+    fn combined(&self, ev: &CompositeEvaluation<N, P>) -> Vector<P> {
+        let weight = match self.config.estimator {
+            Estimator::Gradient { prediction_weight } => prediction_weight,
+            Estimator::LeastSquares { .. } => 1.0,
+        };
+        ev.regressor.transpose() * ev.sliding.s
+            + ev.filtered_regressor.transpose() * ev.prediction_error * weight
+    }
+
+    /// The error norm the dead zone sees: ‖(s, e)‖.
+    fn error_norm(ev: &CompositeEvaluation<N, P>) -> f64 {
+        libm::sqrt(ev.sliding.s.norm_squared() + ev.prediction_error.norm_squared())
+    }
+
+    /// β(t) of bounded-gain forgetting.
+    fn forgetting(&self, gain: &Matrix<P, P>) -> f64 {
+        match self.config.estimator {
+            Estimator::LeastSquares {
+                forgetting,
+                max_trace,
+                ..
+            } => (forgetting * (1.0 - gain.trace() / max_trace)).max(0.0),
+            Estimator::Gradient { .. } => 0.0,
+        }
+    }
+
+    /// Continuous time: the evaluation and dstate/dt.
+    pub fn derivative(
+        &mut self,
+        t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        state: &CompositeState<N, P>,
+    ) -> (CompositeEvaluation<N, P>, CompositeState<N, P>) {
+        let mut ev = self.evaluate_law(t, q, qd, state);
+        let mut ds = CompositeState::zeros();
+        if ev.output.status.input_not_finite {
+            return (ev, ds);
+        }
+        let tracking = &self.config.tracking;
+        if let Some(g) = &tracking.reference_gains {
+            (ds.ref_q, ds.ref_v) =
+                filters::derivative(g, &state.ref_q, &state.ref_v, &ev.filter_input);
+        }
+        let a = self.config.filter_bandwidth;
+        ds.momentum_regressor = (ev.terms.momentum_regressor - state.momentum_regressor) * a;
+        ds.momentum_known = (ev.terms.momentum_known - state.momentum_known) * a;
+        ds.rest_regressor = (ev.terms.rest_regressor - state.rest_regressor) * a;
+        ds.rest_known = (ev.terms.rest_known - state.rest_known) * a;
+        ds.torque = (ev.output.torque - state.torque) * a;
+        let direction = self.combined(&ev);
+        let raw = match self.config.estimator {
+            Estimator::Gradient { .. } => direction.component_mul(&tracking.gamma) * -1.0,
+            Estimator::LeastSquares { .. } => {
+                let g = &state.gain;
+                let gw = g * ev.filtered_regressor.transpose();
+                ds.gain = g * self.forgetting(g) - gw * gw.transpose();
+                if !ctl::all_finite(&ds.gain) {
+                    ds.gain = Matrix::zeros();
+                }
+                -(g * direction)
+            }
+        };
+        let adjusted = tracking.modifications.continuous_rate(
+            &self.model,
+            q,
+            &state.lambda,
+            &raw,
+            Self::error_norm(&ev),
+            ev.saturated,
+        );
+        ds.lambda = adjusted.value;
+        ev.output.status.adaptation_projected = adjusted.projected;
+        (ev, ds)
+    }
+
+    /// This controller sampled at period h.
+    pub fn sampled(self, h: f64) -> Result<SampledComposite<M, R, N, P>, LawConfigError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(LawConfigError::Period);
+        }
+        let filter = match &self.config.tracking.reference_gains {
+            Some(g) => Some(DiscreteFilter::new(g, h).ok_or(LawConfigError::Period)?),
+            None => None,
+        };
+        let alpha = libm::exp(-self.config.filter_bandwidth * h);
+        let state = self.initial(&Vector::zeros(), &Vector::zeros());
+        Ok(SampledComposite {
+            law: self,
+            filter,
+            period: h,
+            alpha,
+            state,
+            started: false,
+        })
+    }
+}
+
+impl<M, R, const N: usize, const P: usize> ContinuousController<N, P> for Composite<M, R, N, P>
+where
+    M: Manipulator<N, P>,
+    R: Reference<N>,
+{
+    fn state_len(&self) -> usize {
+        if self.config.uses_gain_matrix() {
+            CompositeState::<N, P>::LEN_LEAST_SQUARES
+        } else {
+            CompositeState::<N, P>::LEN_GRADIENT
+        }
+    }
+
+    fn initial_state(&mut self, _t0: f64, q0: &Vector<N>, qd0: &Vector<N>, state: &mut [f64]) {
+        self.initial(q0, qd0)
+            .write(state, self.config.uses_gain_matrix());
+    }
+
+    fn evaluate(
+        &mut self,
+        t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        state: &[f64],
+        derivative: &mut [f64],
+    ) -> ControlOutput<N, P> {
+        let with_gain = self.config.uses_gain_matrix();
+        let s = CompositeState::read(state, with_gain);
+        let (ev, ds) = self.derivative(t, q, qd, &s);
+        ds.write(derivative, with_gain);
+        ev.output
+    }
+}
+
+/// [`Composite`] at a fixed sample period (see the module docs).
+pub struct SampledComposite<M, R, const N: usize, const P: usize> {
+    law: Composite<M, R, N, P>,
+    filter: Option<DiscreteFilter<N>>,
+    period: f64,
+    alpha: f64,
+    state: CompositeState<N, P>,
+    started: bool,
+}
+
+impl<M, R, const N: usize, const P: usize> SampledComposite<M, R, N, P> {
+    /// The current state.
+    pub fn state(&self) -> &CompositeState<N, P> {
+        &self.state
+    }
+}
+
+/// G⁺ = G − GW̄ᵀ(I/h + W̄GW̄ᵀ)⁻¹W̄G; `None` if the solve fails.
+fn information_update<const N: usize, const P: usize>(
+    gain: &Matrix<P, P>,
+    w_bar: &Matrix<N, P>,
+    h: f64,
+) -> Option<Matrix<P, P>> {
+    let gw = gain * w_bar.transpose();
+    let s = Matrix::<N, N>::identity() / h + w_bar * gw;
+    let ch = s.cholesky()?;
+    let updated = gain - gw * ch.solve(&gw.transpose());
+    // Symmetrize: round-off would otherwise accumulate an antisymmetric part.
+    let updated = (updated + updated.transpose()) * 0.5;
+    ctl::all_finite(&updated).then_some(updated)
+}
+
+impl<M, R, const N: usize, const P: usize> SampledController<N, P> for SampledComposite<M, R, N, P>
+where
+    M: Manipulator<N, P>,
+    R: Reference<N>,
+{
+    fn period(&self) -> f64 {
+        self.period
+    }
+
+    fn reset(&mut self, _t0: f64, q0: &Vector<N>, qd0: &Vector<N>) {
+        self.state = self.law.initial(q0, qd0);
+        self.started = true;
+    }
+
+    fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P> {
+        if !self.started {
+            self.reset(t, q, qd);
+        }
+        let mut ev = self.law.evaluate_law(t, q, qd, &self.state);
+        if ev.output.status.input_not_finite {
+            return ev.output;
+        }
+        let h = self.period;
+        let direction = self.law.combined(&ev);
+        let cfg = self.law.config;
+        let increment = match cfg.estimator {
+            Estimator::Gradient { .. } => direction.component_mul(&cfg.tracking.gamma) * -h,
+            Estimator::LeastSquares { .. } => {
+                let beta = self.law.forgetting(&self.state.gain);
+                if let Some(g) = information_update(&self.state.gain, &ev.filtered_regressor, h) {
+                    self.state.gain = g * (1.0 + h * beta);
+                }
+                -(self.state.gain * direction) * h
+            }
+        };
+        let adjusted = cfg.tracking.modifications.sampled_update(
+            &self.law.model,
+            q,
+            &self.state.lambda,
+            &increment,
+            h,
+            Composite::<M, R, N, P>::error_norm(&ev),
+            ev.saturated,
+        );
+        self.state.lambda = adjusted.value;
+        ev.output.status.adaptation_projected = adjusted.projected;
+        // Exact ZOH of a/(s + a): y⁺ = αy + (1 − α)x with x held.
+        let (alpha, beta) = (self.alpha, 1.0 - self.alpha);
+        let s = &mut self.state;
+        s.momentum_regressor = s.momentum_regressor * alpha + ev.terms.momentum_regressor * beta;
+        s.momentum_known = s.momentum_known * alpha + ev.terms.momentum_known * beta;
+        s.rest_regressor = s.rest_regressor * alpha + ev.terms.rest_regressor * beta;
+        s.rest_known = s.rest_known * alpha + ev.terms.rest_known * beta;
+        s.torque = s.torque * alpha + ev.output.torque * beta;
+        if let Some(f) = &self.filter {
+            (s.ref_q, s.ref_v) = f.step(&s.ref_q, &s.ref_v, &ev.filter_input);
+        }
+        ev.output
+    }
+}
