@@ -35,7 +35,12 @@ fn main() {
             model.params,
         )
         .unwrap();
-        writeln!(entries, "        {name}, {ty}, {}, {};", model.dof, model.params).unwrap();
+        writeln!(
+            entries,
+            "        {name}, {ty}, {}, {};",
+            model.dof, model.params
+        )
+        .unwrap();
     }
     write!(
         index,
@@ -49,9 +54,10 @@ fn main() {
     )
     .unwrap();
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("OUT_DIR is set by cargo"));
-    dynreg_codegen::builder::write_atomically(&out.join("robots_index.rs"), &index)
-        .unwrap_or_else(|error| {
+    dynreg_codegen::builder::write_atomically(&out.join("robots_index.rs"), &index).unwrap_or_else(
+        |error| {
             eprintln!("error: {error}");
             std::process::exit(1);
-        });
+        },
+    );
 }

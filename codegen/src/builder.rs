@@ -24,6 +24,8 @@ pub struct Generated {
     pub spec: PathBuf,
     /// The URDF resolved against the spec's folder.
     pub urdf: PathBuf,
+    /// Every file the output depends on (the spec and its URDF): what a build script must watch.
+    pub inputs: Vec<PathBuf>,
     pub source: String,
 }
 
@@ -36,7 +38,7 @@ fn generate_one(spec_path: &Path) -> Result<Generated, Error> {
     let urdf_bytes = read(&spec.urdf_path)?;
     let derived = derive(&model, &spec)?;
     let provenance = Provenance {
-        spec: spec_path.display().to_string(),
+        spec: spec_display_name(spec_path),
         urdf: spec.urdf_as_written.clone(),
         content_hash: fnv1a(&[&spec_bytes, &urdf_bytes]),
     };
@@ -50,8 +52,27 @@ fn generate_one(spec_path: &Path) -> Result<Generated, Error> {
         symbols: derived.symbol_names.len(),
         spec: spec_path.to_path_buf(),
         urdf: spec.urdf_path.clone(),
+        inputs: vec![spec_path.to_path_buf(), spec.urdf_path.clone()],
         source,
     })
+}
+
+/// The spec as the generated header names it: its folder and file name (`planar2/robot.toml`),
+/// the same from any working directory and free of the machine's absolute paths.
+fn spec_display_name(spec_path: &Path) -> String {
+    let full = spec_path
+        .canonicalize()
+        .unwrap_or_else(|_| spec_path.to_path_buf());
+    let file = full.file_name().map(|f| f.to_string_lossy().into_owned());
+    let folder = full
+        .parent()
+        .and_then(Path::file_name)
+        .map(|f| f.to_string_lossy().into_owned());
+    match (folder, file) {
+        (Some(folder), Some(file)) => format!("{folder}/{file}"),
+        (None, Some(file)) => file,
+        _ => "robot.toml".to_string(),
+    }
 }
 
 /// Writes `contents` to `path` through a temporary file in the same folder, so that readers never
@@ -68,9 +89,15 @@ pub fn write_atomically(path: &Path, contents: &str) -> Result<(), Error> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".to_string());
-    let temp = dir.join(format!(".{file_name}.{}.tmp", std::process::id()));
+    // Unique per process and call, so concurrent writers never share a temporary file.
+    static NEXT_TEMP: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let serial = NEXT_TEMP.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let temp = dir.join(format!(".{file_name}.{}.{serial}.tmp", std::process::id()));
     let fail = |e: std::io::Error| Error::new(format!("{}: cannot write: {e}", path.display()));
-    std::fs::write(&temp, contents).map_err(fail)?;
+    std::fs::write(&temp, contents).map_err(|e| {
+        let _ = std::fs::remove_file(&temp);
+        fail(e)
+    })?;
     std::fs::rename(&temp, path).map_err(|e| {
         let _ = std::fs::remove_file(&temp);
         fail(e)
@@ -139,7 +166,9 @@ impl Builder {
             }
             let generated = generate_one(spec)?;
             if !self.quiet {
-                println!("cargo:rerun-if-changed={}", generated.urdf.display());
+                for input in generated.inputs.iter().skip(1) {
+                    println!("cargo:rerun-if-changed={}", input.display());
+                }
             }
             if written.iter().any(|g: &Generated| g.name == generated.name) {
                 return Err(Error::new(format!(

@@ -5,16 +5,30 @@
 //! (each one's `uncertain` fields as listed, or its 10 standard parameters), then the bodies of
 //! `standard_bodies = true` in joint order, then `[[payload]]`, then `[[joint]]`, then
 //! `[[symbol]]` entries. See `docs` in the crate README for the format.
+//!
+//! - Friction: joint i adds viscous·q̇ᵢ + coulomb·sign(q̇ᵢ) to `coriolis`, with sign(0) = 0 (a
+//!   joint at rest feels no Coulomb torque); nominals default to the URDF's
+//!   `<dynamics damping friction>`. Armature (rotor inertia) is added to D's diagonal.
+//! - An angle (`com.roll`, a payload's `origin.yaw`, …) enters through its sine and cosine, which
+//!   are not polynomial in the angle: a `[[bind]]` gives it either a numeric `value`, or `sin`
+//!   and `cos` polynomials in declared symbols; the rotation is then folded into the polynomial
+//!   COM and inertia (see `rotation`). Joint origin angles must be numeric.
+//! - At the nominal symbol values every value must be physical: finite, masses, friction and
+//!   armature not negative, inertias with non-negative principal moments that satisfy the
+//!   triangle inequality.
 
 mod apply;
 mod parse_expr;
+mod rotation;
 
 pub use apply::JointExtras;
 pub use parse_expr::parse_polynomial;
+pub use rotation::Angle;
 
 use crate::expr::NumPoly;
 use crate::model::{JointKind, Model};
 use serde::Deserialize;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Why generation failed: names the file and the thing in it that is wrong.
@@ -138,7 +152,18 @@ struct BindEntry {
     joint: Option<String>,
     payload: Option<String>,
     field: String,
-    value: String,
+    /// A polynomial in the symbols.
+    value: Option<String>,
+    /// For an angle field: its sine and cosine, polynomials in the symbols (usually one symbol
+    /// each), in place of `value`.
+    sin: Option<String>,
+    cos: Option<String>,
+}
+
+/// What a `[[bind]]` gives its field.
+enum BoundValue {
+    Poly(NumPoly),
+    SinCos(NumPoly, NumPoly),
 }
 
 /// A physical symbol of the spec.
@@ -161,6 +186,8 @@ pub struct InertialPoly {
     pub inertia: [NumPoly; 6],
 }
 
+// A handful per spec, built once: the size of the variants does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum LinkInertia {
     Massless,
@@ -355,14 +382,26 @@ fn angle_index(field: &str, prefix: &str) -> Option<usize> {
 fn non_polynomial(what: &str, field: &str) -> String {
     format!(
         "{what} field {field:?}: an uncertain angle enters the dynamics through its sine and cosine, which are not \
-         polynomial in the symbols; give it a numeric value"
+         polynomial in the symbols; give it a numeric value, or declare its sine and cosine as two [[symbol]]s and \
+         bind them with `sin = ...` and `cos = ...` in place of `value`"
     )
 }
+
+/// Rust's strict and reserved keywords (edition 2024), which cannot name a module or a type.
+const KEYWORDS: [&str; 52] = [
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
+    "false", "fn", "for", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut", "pub",
+    "ref", "return", "self", "Self", "static", "struct", "super", "trait", "true", "type",
+    "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro",
+    "override", "priv", "typeof", "unsized", "virtual", "yield", "try", "gen",
+];
 
 fn is_identifier(name: &str) -> bool {
     let mut chars = name.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_alphabetic() || c == '_')
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        && name != "_"
+        && !KEYWORDS.contains(&name)
 }
 
 /// `snake_case` module name from any text.
@@ -378,6 +417,8 @@ pub fn module_identifier(raw: &str) -> String {
     let out = out.trim_matches('_').to_string();
     if out.is_empty() || out.starts_with(|c: char| c.is_ascii_digit()) {
         format!("robot_{out}")
+    } else if KEYWORDS.contains(&out.as_str()) {
+        format!("{out}_robot")
     } else {
         out
     }
@@ -393,7 +434,7 @@ pub fn type_identifier(module: &str) -> String {
             out.extend(chars);
         }
     }
-    if out.is_empty() || out.starts_with(|c: char| c.is_ascii_digit()) {
+    if out.is_empty() || out.starts_with(|c: char| c.is_ascii_digit()) || !is_identifier(&out) {
         format!("Robot{out}")
     } else {
         out
@@ -428,7 +469,11 @@ fn resolve(
     let name = module_identifier(file.name.as_deref().unwrap_or(&default_name));
     let type_name = match &file.type_name {
         Some(t) if is_identifier(t) => t.clone(),
-        Some(t) => return Err(r.err(format!("field `type_name`: {t:?} is not a Rust identifier"))),
+        Some(t) => {
+            return Err(r.err(format!(
+                "field `type_name`: {t:?} is not a Rust identifier (or is a keyword)"
+            )));
+        }
         None => type_identifier(&name),
     };
 
@@ -574,24 +619,32 @@ fn resolve(
             rpy: [0.0; 3],
             inertia: inertia.map(NumPoly::constant),
         };
+        let mut xyz = constant3(entry.xyz);
         for field in &entry.uncertain {
-            let nominal = match inertial_slot(&mut inertial, field) {
-                Some(slot) => slot.as_constant().unwrap_or(0.0),
-                None => return Err(r.err(format!("{context}: unknown field {field:?} in `uncertain` (expected one of {INERTIAL_FIELDS:?})"))),
+            if ANGLE_FIELDS_ORIGIN.contains(&field.as_str()) {
+                return Err(r.err(format!("{context}: {}", non_polynomial("payload", field))));
+            }
+            let origin = ORIGIN_FIELDS.iter().position(|f| f == field);
+            let nominal = match (origin, inertial_slot(&mut inertial, field)) {
+                (Some(k), _) => entry.xyz[k],
+                (None, Some(slot)) => slot.as_constant().unwrap_or(0.0),
+                (None, None) => return Err(r.err(format!("{context}: unknown field {field:?} in `uncertain` (expected one of {INERTIAL_FIELDS:?} or origin.x/y/z)"))),
             };
             if claimed.contains(&(format!("payload {}", entry.name), field.clone())) {
                 return Err(r.err(format!("{context}: field {field:?} listed twice")));
             }
             claimed.push((format!("payload {}", entry.name), field.clone()));
             let symbol = r.declare(format!("{}.{field}", entry.name), nominal, false)?;
-            if let Some(slot) = inertial_slot(&mut inertial, field) {
+            if let Some(k) = origin {
+                xyz[k] = symbol;
+            } else if let Some(slot) = inertial_slot(&mut inertial, field) {
                 *slot = symbol;
             }
         }
         payloads.push(Payload {
             name: entry.name.clone(),
             link: li,
-            xyz: constant3(entry.xyz),
+            xyz,
             rpy: entry.rpy,
             inertial,
         });
@@ -676,6 +729,9 @@ fn resolve(
     }
 
     let mut used = vec![false; r.symbols.len()];
+    // Angles bound through their sine and cosine, folded into the inertials after every bind.
+    let mut link_angles: BTreeMap<(usize, usize), (NumPoly, NumPoly)> = BTreeMap::new();
+    let mut payload_angles: BTreeMap<(usize, usize), (NumPoly, NumPoly)> = BTreeMap::new();
     for bind in &file.binds {
         let (kind, target) = match (&bind.link, &bind.joint, &bind.payload) {
             (Some(l), None, None) => ("link", l.clone()),
@@ -696,11 +752,27 @@ fn resolve(
                 .position(|s| s.name == name)
                 .and_then(|i| u16::try_from(i).ok())
         };
-        let value =
-            parse_polynomial(&bind.value, &lookup).map_err(|e| r.err(format!("{context}: {e}")))?;
-        for m in value.terms.keys() {
-            for &(s, _) in m {
-                used[usize::from(s)] = true;
+        let parse = |text: &str, what: &str| {
+            parse_polynomial(text, &lookup).map_err(|e| r.err(format!("{context}: {what}: {e}")))
+        };
+        let value = match (&bind.value, &bind.sin, &bind.cos) {
+            (Some(v), None, None) => BoundValue::Poly(parse(v, "`value`")?),
+            (None, Some(s), Some(c)) => BoundValue::SinCos(parse(s, "`sin`")?, parse(c, "`cos`")?),
+            _ => {
+                return Err(r.err(format!(
+                    "{context}: give either `value`, or both `sin` and `cos` (for an angle field)"
+                )));
+            }
+        };
+        let polys: Vec<&NumPoly> = match &value {
+            BoundValue::Poly(p) => vec![p],
+            BoundValue::SinCos(s, c) => vec![s, c],
+        };
+        for poly in polys {
+            for m in poly.terms.keys() {
+                for &(s, _) in m {
+                    used[usize::from(s)] = true;
+                }
             }
         }
         let key = (format!("{kind} {target}"), bind.field.clone());
@@ -710,10 +782,34 @@ fn resolve(
         claimed.push(key);
         let field = bind.field.as_str();
         let angle = |prefix: &str| angle_index(field, prefix);
-        let constant_angle = |value: &NumPoly| -> Result<f64, Error> {
-            value
-                .as_constant()
-                .ok_or_else(|| r.err(format!("{context}: {}", non_polynomial(kind, field))))
+        let nominal: Vec<f64> = r.symbols.iter().map(|s| s.nominal).collect();
+        // A numeric angle, or the checked (sin, cos) pair of an uncertain one.
+        let angle_value = |value: &BoundValue| -> Result<Angle, Error> {
+            match value {
+                BoundValue::Poly(p) => p
+                    .as_constant()
+                    .map(Angle::Numeric)
+                    .ok_or_else(|| r.err(format!("{context}: {}", non_polynomial(kind, field)))),
+                BoundValue::SinCos(s, c) => {
+                    let (sn, cn) = (s.eval(&nominal), c.eval(&nominal));
+                    if (sn * sn + cn * cn - 1.0).abs() > 1e-9 {
+                        return Err(r.err(format!(
+                            "{context}: at the nominal values sin = {sn} and cos = {cn}, so \
+                             sin² + cos² = {} is not 1",
+                            sn * sn + cn * cn
+                        )));
+                    }
+                    Ok(Angle::SinCos(s.clone(), c.clone()))
+                }
+            }
+        };
+        let poly_value = |value: BoundValue| -> Result<NumPoly, Error> {
+            match value {
+                BoundValue::Poly(p) => Ok(p),
+                BoundValue::SinCos(..) => Err(r.err(format!(
+                    "{context}: `sin` and `cos` bind only an angle field (roll, pitch or yaw); use `value`"
+                ))),
+            }
         };
         match kind {
             "link" => {
@@ -724,9 +820,17 @@ fn resolve(
                     LinkInertia::Standard(_) => unreachable!("standard links are claimed"),
                 };
                 if let Some(a) = angle("com.") {
-                    inertial.rpy[a] = constant_angle(&value)?;
-                } else if let Some(slot) = inertial_slot(&mut inertial, field) {
-                    *slot = value;
+                    match angle_value(&value)? {
+                        Angle::Numeric(x) => inertial.rpy[a] = x,
+                        Angle::SinCos(s, c) => {
+                            link_angles.insert((li, a), (s, c));
+                        }
+                    }
+                } else if inertial_slot(&mut inertial, field).is_some() {
+                    let value = poly_value(value)?;
+                    if let Some(slot) = inertial_slot(&mut inertial, field) {
+                        *slot = value;
+                    }
                 } else {
                     return Err(r.err(format!("{context}: unknown field (expected one of {INERTIAL_FIELDS:?} or com.roll/pitch/yaw)")));
                 }
@@ -734,40 +838,59 @@ fn resolve(
             }
             "joint" => {
                 let ji = r.joint_index(&target, &context)?;
-                let jv = &mut joints[ji];
-                if let Some(a) = angle("origin.") {
-                    jv.rpy[a] = constant_angle(&value)?;
+                if angle("origin.").is_some() {
+                    match angle_value(&value)? {
+                        Angle::Numeric(x) => {
+                            joints[ji].rpy[angle("origin.").unwrap_or(0)] = x;
+                        }
+                        Angle::SinCos(..) => {
+                            return Err(r.err(format!(
+                                "{context}: a joint's origin rotation must be numeric (the generated \
+                                 kinematics keep joint rotations numeric); uncertain angles are \
+                                 supported for inertial (com.roll/pitch/yaw) and payload frames"
+                            )));
+                        }
+                    }
                 } else if let Some(k) = ORIGIN_FIELDS.iter().position(|f| *f == field) {
-                    jv.xyz[k] = value;
+                    joints[ji].xyz[k] = poly_value(value)?;
                 } else if model.joints[ji].kind == JointKind::Fixed
                     && JOINT_FRICTION_FIELDS.contains(&field)
                 {
                     return Err(r.err(format!(
                         "{context}: a fixed joint has no friction or armature"
                     )));
-                } else {
+                } else if JOINT_FRICTION_FIELDS.contains(&field) {
+                    let value = poly_value(value)?;
+                    let jv = &mut joints[ji];
                     match field {
                         "viscous" => jv.viscous = value,
                         "coulomb" => jv.coulomb = value,
-                        "armature" => jv.armature = value,
-                        _ => {
-                            return Err(r.err(format!(
-                                "{context}: unknown field (expected origin.x/y/z, origin.roll/pitch/yaw, viscous, coulomb or armature)"
-                            )));
-                        }
+                        _ => jv.armature = value,
                     }
+                } else {
+                    return Err(r.err(format!(
+                        "{context}: unknown field (expected origin.x/y/z, origin.roll/pitch/yaw, viscous, coulomb or armature)"
+                    )));
                 }
             }
             _ => {
-                let Some(p) = payloads.iter_mut().find(|p| p.name == target) else {
+                let Some(pi) = payloads.iter().position(|p| p.name == target) else {
                     return Err(r.err(format!("{context}: unknown payload {target:?}")));
                 };
                 if let Some(a) = angle("origin.") {
-                    p.rpy[a] = constant_angle(&value)?;
+                    match angle_value(&value)? {
+                        Angle::Numeric(x) => payloads[pi].rpy[a] = x,
+                        Angle::SinCos(s, c) => {
+                            payload_angles.insert((pi, a), (s, c));
+                        }
+                    }
                 } else if let Some(k) = ORIGIN_FIELDS.iter().position(|f| *f == field) {
-                    p.xyz[k] = value;
-                } else if let Some(slot) = inertial_slot(&mut p.inertial, field) {
-                    *slot = value;
+                    payloads[pi].xyz[k] = poly_value(value)?;
+                } else if inertial_slot(&mut payloads[pi].inertial, field).is_some() {
+                    let value = poly_value(value)?;
+                    if let Some(slot) = inertial_slot(&mut payloads[pi].inertial, field) {
+                        *slot = value;
+                    }
                 } else {
                     return Err(r.err(format!("{context}: unknown field (expected one of {INERTIAL_FIELDS:?} or origin.x/y/z/roll/pitch/yaw)")));
                 }
@@ -782,6 +905,32 @@ fn resolve(
             )));
         }
     }
+    let angles_of = |rpy: [f64; 3], bound: &BTreeMap<(usize, usize), (NumPoly, NumPoly)>, owner| {
+        std::array::from_fn::<Angle, 3, _>(|k| match bound.get(&(owner, k)) {
+            Some((s, c)) => Angle::SinCos(s.clone(), c.clone()),
+            None => Angle::Numeric(rpy[k]),
+        })
+    };
+    // Once per link or payload, however many of its angles are symbolic.
+    let symbolic_links: std::collections::BTreeSet<usize> =
+        link_angles.keys().map(|&(li, _)| li).collect();
+    for li in symbolic_links {
+        if let LinkInertia::Urdf(inertial) = &links[li] {
+            let angles = angles_of(inertial.rpy, &link_angles, li);
+            links[li] = LinkInertia::Urdf(rotation::fold_inertial_rotation(inertial, &angles));
+        }
+    }
+    let symbolic_payloads: std::collections::BTreeSet<usize> =
+        payload_angles.keys().map(|&(pi, _)| pi).collect();
+    for pi in symbolic_payloads {
+        let payload = &mut payloads[pi];
+        let r = rotation::rpy_poly(&angles_of(payload.rpy, &payload_angles, pi));
+        payload.inertial.com = rotation::rotate(&r, &payload.inertial.com);
+        payload.inertial.inertia = rotation::rotate_inertia(&r, &payload.inertial.inertia);
+        payload.rpy = [0.0; 3];
+    }
+
+    check_nominal(&r, &links, &joints, &payloads, &file.gravity)?;
 
     Ok(Spec {
         spec_path: spec_path.to_path_buf(),
@@ -846,4 +995,126 @@ pub fn standard_of_inertial(inertial: Option<&crate::model::Inertial>) -> [f64; 
         io(1, 2),
         io(2, 2),
     ]
+}
+
+/// Why a symmetric inertia about the COM is not physical, if it is not: a negative principal
+/// moment or one larger than the sum of the other two.
+fn inertia_problem(i: [f64; 6]) -> Option<String> {
+    let m = nalgebra::Matrix3::new(i[0], i[1], i[2], i[1], i[3], i[4], i[2], i[4], i[5]);
+    let moments = m.symmetric_eigenvalues();
+    let scale = moments.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let tol = 1e-9 * scale;
+    let (a, b, c) = (moments[0], moments[1], moments[2]);
+    if a < -tol || b < -tol || c < -tol {
+        Some(format!(
+            "principal moments {a}, {b}, {c} include a negative one"
+        ))
+    } else if a + b < c - tol || b + c < a - tol || a + c < b - tol {
+        Some(format!(
+            "principal moments {a}, {b}, {c} violate the triangle inequality"
+        ))
+    } else {
+        None
+    }
+}
+
+/// The values the spec gives at the nominal symbols are physical: finite, masses, friction and
+/// armature not negative, payload inertias valid.
+fn check_nominal(
+    r: &Resolver<'_>,
+    links: &[LinkInertia],
+    joints: &[JointValues],
+    payloads: &[Payload],
+    gravity: &Option<[f64; 3]>,
+) -> Result<(), Error> {
+    if let Some(bad) = r.symbols.iter().find(|s| !s.nominal.is_finite()) {
+        return Err(r.err(format!(
+            "symbol {:?}: nominal value {} is not a finite number",
+            bad.name, bad.nominal
+        )));
+    }
+    if gravity.is_some_and(|g| g.iter().any(|x| !x.is_finite())) {
+        return Err(r.err("field `gravity`: not a finite vector"));
+    }
+    let nominal: Vec<f64> = r.symbols.iter().map(|s| s.nominal).collect();
+    let check_inertial = |what: String, i: &InertialPoly, check_inertia: bool| {
+        let values: Vec<f64> = std::iter::once(&i.mass)
+            .chain(&i.com)
+            .chain(&i.inertia)
+            .map(|p| p.eval(&nominal))
+            .chain(i.rpy)
+            .collect();
+        if values.iter().any(|x| !x.is_finite()) {
+            return Err(r.err(format!("{what}: a value is not a finite number")));
+        }
+        if values[0] < 0.0 {
+            return Err(r.err(format!(
+                "{what}: field \"mass\" is {} at the nominal values; a mass cannot be negative",
+                values[0]
+            )));
+        }
+        let inertia = [
+            values[4], values[5], values[6], values[7], values[8], values[9],
+        ];
+        if check_inertia && let Some(problem) = inertia_problem(inertia) {
+            return Err(r.err(format!(
+                "{what}: the inertia about the COM at the nominal values is not physical: {problem}"
+            )));
+        }
+        Ok(())
+    };
+    for (link, inertia) in r.model.links.iter().zip(links) {
+        let LinkInertia::Urdf(i) = inertia else {
+            continue;
+        };
+        // The URDF's own values are validated by the model layer; check what the spec changed.
+        let urdf = inertial_poly(link.inertial.as_ref());
+        if *i != urdf {
+            check_inertial(format!("link {:?}", link.name), i, true)?;
+        }
+    }
+    for p in payloads {
+        check_inertial(format!("[[payload]] {:?}", p.name), &p.inertial, true)?;
+        let placement: Vec<f64> = p
+            .xyz
+            .iter()
+            .map(|x| x.eval(&nominal))
+            .chain(p.rpy)
+            .collect();
+        if placement.iter().any(|x| !x.is_finite()) {
+            return Err(r.err(format!(
+                "[[payload]] {:?}: its origin is not finite",
+                p.name
+            )));
+        }
+    }
+    for (joint, values) in r.model.joints.iter().zip(joints) {
+        for (field, poly) in [
+            ("viscous", &values.viscous),
+            ("coulomb", &values.coulomb),
+            ("armature", &values.armature),
+        ] {
+            let v = poly.eval(&nominal);
+            if !v.is_finite() || v < 0.0 {
+                return Err(r.err(format!(
+                    "joint {:?}: field {field:?} is {v} at the nominal values; it must be a \
+                     finite number not below zero",
+                    joint.name
+                )));
+            }
+        }
+        let origin: Vec<f64> = values
+            .xyz
+            .iter()
+            .map(|x| x.eval(&nominal))
+            .chain(values.rpy)
+            .collect();
+        if origin.iter().any(|x| !x.is_finite()) {
+            return Err(r.err(format!(
+                "joint {:?}: its origin is not finite at the nominal values",
+                joint.name
+            )));
+        }
+    }
+    Ok(())
 }

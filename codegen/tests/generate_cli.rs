@@ -1,0 +1,175 @@
+//! `dynreg generate`: standard output, `-o` (atomic, never half-written), and `--check` (0 when
+//! fresh, 1 with a message naming the refresh command when stale or missing).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const PLANAR2: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/planar2/robot.toml");
+
+fn dynreg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dynreg"))
+        .args(args)
+        .output()
+        .expect("the dynreg binary runs")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// A fresh empty folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("generate_cli_{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+fn expected() -> String {
+    dynreg_codegen::generate_to_string(PLANAR2).expect("planar2 generates")
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .expect("readable")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn prints_to_standard_output_without_o() {
+    let out = dynreg(&["generate", PLANAR2]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(String::from_utf8(out.stdout).expect("UTF-8"), expected());
+}
+
+#[test]
+fn writes_with_o_and_checks_fresh_stale_and_missing() {
+    let dir = scratch("check");
+    let file = dir.join("planar2.rs");
+    let file_arg = file.to_str().expect("UTF-8 path");
+
+    let out = dynreg(&["generate", PLANAR2, "--check", "-o", file_arg]);
+    assert_eq!(out.status.code(), Some(1), "missing file must fail --check");
+    let message = stderr(&out);
+    assert!(message.contains("does not exist"), "{message}");
+    assert!(
+        message.contains(&format!("dynreg generate {PLANAR2} -o {file_arg}")),
+        "{message}"
+    );
+    assert!(!file.exists(), "--check must not write");
+
+    let out = dynreg(&["generate", PLANAR2, "-o", file_arg]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(std::fs::read_to_string(&file).expect("written"), expected());
+    assert_eq!(
+        files_in(&dir),
+        ["planar2.rs"],
+        "no temporary file is left behind"
+    );
+
+    let out = dynreg(&["generate", PLANAR2, "-o", file_arg, "--check"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+
+    let mut edited = expected();
+    edited = edited.replacen("pub struct Planar2;", "pub struct Planar2; // edited", 1);
+    std::fs::write(&file, &edited).expect("edit");
+    let out = dynreg(&["generate", PLANAR2, "-o", file_arg, "--check"]);
+    assert_eq!(out.status.code(), Some(1));
+    let message = stderr(&out);
+    assert!(message.contains("is stale"), "{message}");
+    let line = expected()
+        .lines()
+        .position(|l| l == "pub struct Planar2;")
+        .expect("the struct line")
+        + 1;
+    assert!(message.contains(&format!("at line {line}")), "{message}");
+    assert!(
+        message.contains("regenerate with `dynreg generate"),
+        "{message}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&file).expect("kept"),
+        edited,
+        "--check must not write"
+    );
+
+    // A truncated file is stale too.
+    std::fs::write(&file, &expected()[..100]).expect("truncate");
+    let out = dynreg(&["generate", PLANAR2, "-o", file_arg, "--check"]);
+    assert_eq!(out.status.code(), Some(1));
+}
+
+#[test]
+fn check_needs_an_output_file() {
+    let out = dynreg(&["generate", PLANAR2, "--check"]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("--output"), "{}", stderr(&out));
+}
+
+#[test]
+fn a_failed_generation_leaves_the_output_untouched() {
+    let dir = scratch("failed");
+    let spec = dir.join("robot.toml");
+    std::fs::write(&spec, "urdf = \"missing.urdf\"\ntip = \"tip\"\n").expect("spec");
+    let file = dir.join("out.rs");
+    std::fs::write(&file, "previous contents").expect("old output");
+    let out = dynreg(&[
+        "generate",
+        spec.to_str().unwrap(),
+        "-o",
+        file.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let message = stderr(&out);
+    assert!(
+        message.contains("missing.urdf") && message.contains("not found"),
+        "{message}"
+    );
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "previous contents");
+    assert_eq!(files_in(&dir), ["out.rs", "robot.toml"]);
+
+    let out = dynreg(&[
+        "generate",
+        spec.to_str().unwrap(),
+        "-o",
+        file.to_str().unwrap(),
+        "--check",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+}
+
+#[test]
+fn an_unwritable_output_is_an_error_and_writes_nothing() {
+    let dir = scratch("unwritable");
+    let file = dir.join("no such folder").join("out.rs");
+    let out = dynreg(&["generate", PLANAR2, "-o", file.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("cannot write"), "{}", stderr(&out));
+    assert_eq!(files_in(&dir), Vec::<String>::new());
+}
+
+/// Another process (other hash seeds, other addresses) writes the same bytes, for every robot.
+#[test]
+fn output_is_the_same_from_another_process() {
+    let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
+    let mut specs: Vec<PathBuf> = std::fs::read_dir(&robots)
+        .expect("robots/ is readable")
+        .filter_map(|e| e.ok().map(|e| e.path().join("robot.toml")))
+        .filter(|p| p.is_file())
+        .collect();
+    specs.sort();
+    assert!(!specs.is_empty());
+    for spec in specs {
+        let out = dynreg(&["generate", spec.to_str().expect("UTF-8 path")]);
+        assert!(out.status.success(), "{}: {}", spec.display(), stderr(&out));
+        let here = dynreg_codegen::generate_to_string(&spec).expect("generates");
+        assert!(
+            out.stdout == here.as_bytes(),
+            "{}: the binary and the library disagree",
+            spec.display()
+        );
+    }
+}
