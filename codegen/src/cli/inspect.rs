@@ -2,8 +2,11 @@
 //! order, the bodies after merging fixed joints, the standard-parameter table, every link frame
 //! and the warnings. A URDF that does not validate is an error (non-zero exit).
 
+use crate::derive::{derive, nominal_op_counts};
+use crate::emit::op_counts;
 use crate::model::validate::kind_name;
 use crate::model::{Model, load_urdf};
+use crate::spec::Spec;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,12 +16,107 @@ pub struct Args {
     /// The URDF file to read.
     #[arg(value_name = "ROBOT.urdf")]
     pub urdf: PathBuf,
+    /// A robot spec for this URDF: also print the operation counts of every function generated
+    /// from it (λ given at run time).
+    #[arg(long, value_name = "robot.toml")]
+    pub spec: Option<PathBuf>,
 }
 
 pub fn run(args: Args) -> Result<ExitCode, String> {
     let model = load_urdf(&args.urdf).map_err(|e| e.to_string())?;
     print!("{}", report(&model));
+    print!("{}", op_count_report(&args, &model)?);
     Ok(ExitCode::SUCCESS)
+}
+
+/// Operation counts: of the nominal all-numeric model (every inertial value a constant, tip at
+/// the last link in file order unless a spec names it), and with `--spec` of every generated
+/// function.
+fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
+    let mut out = String::new();
+    let (spec, spec_model) = match &args.spec {
+        Some(path) => Spec::load(path).map_err(|e| e.to_string())?,
+        None => {
+            let file = args
+                .urdf
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let tip = model
+                .links
+                .last()
+                .map(|l| l.name.clone())
+                .unwrap_or_default();
+            let text = format!(
+                "urdf = {}\ntip = {}\n",
+                toml_string(&file),
+                toml_string(&tip)
+            );
+            match Spec::parse(&text, &args.urdf.with_file_name("robot.toml"), model) {
+                Ok(spec) => (spec, model.clone()),
+                // The model report stands on its own; say why the counts are missing.
+                Err(e) => {
+                    let _ = writeln!(out, "\noperation counts unavailable: {e}");
+                    return Ok(out);
+                }
+            }
+        }
+    };
+    let n = spec_model.dofs.len();
+    let _ = writeln!(
+        out,
+        "\noperations of the all-numeric model (multiplications / additions / negations):"
+    );
+    let nominal = nominal_op_counts(&spec_model, &spec).map_err(|e| e.to_string())?;
+    for (name, c) in &nominal {
+        let _ = writeln!(
+            out,
+            "  {name:<22} {:>6} / {:>6} / {:>5}",
+            c.mul, c.add, c.neg
+        );
+    }
+    let (fm, fa) = featherstone_rnea(n);
+    let _ = writeln!(
+        out,
+        "  (Featherstone's recursive Newton–Euler for n = {n}: {fm} / {fa})"
+    );
+    if args.spec.is_some() {
+        let derived = derive(&spec_model, &spec).map_err(|e| e.to_string())?;
+        let _ = writeln!(
+            out,
+            "\noperations of the generated functions, λ at run time ({} parameters):",
+            derived.p()
+        );
+        for (name, c) in op_counts(&derived) {
+            let _ = writeln!(
+                out,
+                "  {name:<22} {:>6} / {:>6} / {:>5}",
+                c.mul, c.add, c.neg
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// Multiplications and additions of Featherstone's recursive Newton–Euler, 130n − 68 and
+/// 101n − 56 (the usual yardstick for inverse dynamics).
+pub fn featherstone_rnea(n: usize) -> (i64, i64) {
+    let n = i64::try_from(n).unwrap_or(i64::MAX / 200);
+    (130 * n - 68, 101 * n - 56)
+}
+
+fn toml_string(text: &str) -> String {
+    let mut out = String::from("\"");
+    for ch in text.chars() {
+        match ch {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04x}", u32::from(c))),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
 }
 
 /// The whole report as text.

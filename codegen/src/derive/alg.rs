@@ -15,6 +15,10 @@ pub trait Alg {
     fn neg(&mut self, a: &Self::S) -> Self::S;
     /// A model quantity (polynomial in the symbols) in this algebra.
     fn lift(&mut self, p: &Poly) -> Self::S;
+    /// A component of the base acceleration −g (a constant that enters the recursions linearly).
+    fn gravity(&mut self, v: f64) -> Self::S {
+        self.constant(v)
+    }
     fn zero(&mut self) -> Self::S {
         self.constant(0.0)
     }
@@ -109,5 +113,46 @@ impl Alg for NodeAlg<'_> {
     }
     fn lift(&mut self, p: &Poly) -> NodeId {
         self.contract(p)
+    }
+}
+
+/// Dual numbers a + εb over another algebra (ε² = 0): running a recursion on them yields, in the
+/// ε part, its derivative along the seeded direction. Seeding velocity q̇ + ε·½y in the
+/// Coriolis recursion h(q̇) = C(q, q̇)q̇ gives C(q, q̇)y in the ε part, with C in Christoffel
+/// form: h is quadratic, so ½·dh(q̇)[y] is its polarisation, and the Christoffel C is the unique
+/// one with C(q, x)y = C(q, y)x.
+pub struct DualAlg<'a, A: Alg> {
+    pub inner: &'a mut A,
+}
+
+impl<A: Alg> Alg for DualAlg<'_, A> {
+    type S = (A::S, A::S);
+    fn graph(&mut self) -> &mut Graph {
+        self.inner.graph()
+    }
+    fn constant(&mut self, v: f64) -> Self::S {
+        (self.inner.constant(v), self.inner.zero())
+    }
+    fn var(&mut self, v: Var) -> Self::S {
+        (self.inner.var(v), self.inner.zero())
+    }
+    fn add(&mut self, a: &Self::S, b: &Self::S) -> Self::S {
+        (self.inner.add(&a.0, &b.0), self.inner.add(&a.1, &b.1))
+    }
+    fn mul(&mut self, a: &Self::S, b: &Self::S) -> Self::S {
+        let value = self.inner.mul(&a.0, &b.0);
+        let left = self.inner.mul(&a.0, &b.1);
+        let right = self.inner.mul(&a.1, &b.0);
+        (value, self.inner.add(&left, &right))
+    }
+    fn neg(&mut self, a: &Self::S) -> Self::S {
+        (self.inner.neg(&a.0), self.inner.neg(&a.1))
+    }
+    fn lift(&mut self, p: &Poly) -> Self::S {
+        (self.inner.lift(p), self.inner.zero())
+    }
+    /// Gravity is carried in the ε part, so that one seeded recursion yields D·ẍ + C·y + g.
+    fn gravity(&mut self, v: f64) -> Self::S {
+        (self.inner.zero(), self.inner.constant(v))
     }
 }

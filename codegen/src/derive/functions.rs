@@ -1,13 +1,13 @@
 //! Every generated function as DAG outputs.
 
 use super::SymModel;
-use super::alg::{Alg, NodeAlg, PolyAlg};
+use super::alg::{Alg, DualAlg, NodeAlg, PolyAlg};
 use super::rnea::{self, JointTerms, State};
 use crate::expr::poly::monomial_value;
-use crate::expr::{Graph, Monomial, NodeId, Poly, Var, monomial_name};
+use crate::expr::{Graph, Monomial, NodeId, OpCount, Poly, Var, monomial_name};
 use crate::model::Model;
 use crate::spec::{Error, Spec};
-use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::collections::{BTreeMap, BTreeSet};
 
 /// One generated function: `rows`×`cols` outputs, column-major.
 #[derive(Clone, Debug)]
@@ -62,25 +62,6 @@ fn poly_vars(g: &mut Graph, n: usize, f: impl Fn(u16) -> Var) -> Vec<Poly> {
         .collect()
 }
 
-fn unit(g: &mut Graph, n: usize, j: usize) -> Vec<Poly> {
-    (0..n)
-        .map(|i| {
-            if i == j {
-                let one = g.one();
-                Poly::from_node(g, one)
-            } else {
-                Poly::zero()
-            }
-        })
-        .collect()
-}
-
-fn unit_nodes(g: &mut Graph, n: usize, j: usize) -> Vec<NodeId> {
-    (0..n)
-        .map(|i| if i == j { g.one() } else { g.zero() })
-        .collect()
-}
-
 /// Mirrors the upper triangle so that D is exactly symmetric. `cols[j][i]` = D(i, j).
 fn symmetric<T: Clone>(cols: &[Vec<T>]) -> Vec<Vec<T>> {
     let n = cols.len();
@@ -99,40 +80,60 @@ fn symmetric<T: Clone>(cols: &[Vec<T>]) -> Vec<Vec<T>> {
         .collect()
 }
 
-/// Christoffel-form C(q, q̇) from D(q): C_kj = Σᵢ ½(∂D_kj/∂qᵢ + ∂D_ki/∂q_j − ∂D_ij/∂q_k) q̇ᵢ.
-/// Returned column-major: `out[j][k]` = C(k, j).
-fn christoffel(g: &mut Graph, d: &[Vec<Poly>], qd: &[Poly]) -> Vec<Vec<Poly>> {
-    let n = d.len();
-    // dd[k][j][i] = ∂D(i, j)/∂q_k
-    let mut dd: Vec<Vec<Vec<Poly>>> = Vec::with_capacity(n);
-    for k in 0..n {
-        let mut memo = HashMap::new();
-        let dof = u16::try_from(k).unwrap_or(u16::MAX);
-        let per_k = (0..n)
-            .map(|j| {
-                (0..n)
-                    .map(|i| d[j][i].map(g, |g, c| g.diff(c, dof, &mut memo)))
-                    .collect()
-            })
-            .collect();
-        dd.push(per_k);
-    }
-    let half = g.constant(0.5);
+/// Christoffel-form C(q, q̇), column-major (`out[j][k]` = C(k, j)): column j is the ε part of
+/// the Coriolis recursion at velocity q̇ + ε·½eⱼ (see [`DualAlg`]).
+fn christoffel<A: Alg>(a: &mut A, m: &SymModel, qd: &[A::S]) -> Vec<Vec<A::S>> {
+    let n = m.dofs.len();
+    let mut d = DualAlg { inner: a };
+    let place = rnea::placements(&mut d, m);
     (0..n)
         .map(|j| {
-            (0..n)
-                .map(|k| {
-                    let mut acc = Poly::zero();
-                    for (i, qdi) in qd.iter().enumerate() {
-                        let sym = dd[i][j][k].add(&dd[j][i][k], g);
-                        let c = sym.add(&dd[k][j][i].neg(g), g).scale(half, g);
-                        let term = c.mul(qdi, g);
-                        acc = acc.add(&term, g);
-                    }
-                    acc
+            let velocity: Vec<(A::S, A::S)> = (0..n)
+                .map(|i| {
+                    let seed = if i == j { 0.5 } else { 0.0 };
+                    (qd[i].clone(), d.inner.constant(seed))
                 })
+                .collect();
+            let state = State {
+                qd: Some(velocity),
+                qdd: None,
+                gravity: false,
+            };
+            rnea::rnea(&mut d, m, &place, &state, JointTerms::NONE)
+                .into_iter()
+                .map(|(_, tangent)| tangent)
                 .collect()
         })
+        .collect()
+}
+
+/// D(q)·q̈r + C(q, q̇)·q̇r + g(q) (Christoffel C, no friction) in one recursion: the ε part at
+/// velocity q̇ + ε·½q̇r, acceleration ε·q̈r and gravity ε·g.
+fn slotine_li<A: Alg>(
+    a: &mut A,
+    m: &SymModel,
+    qd: &[A::S],
+    qd_r: &[A::S],
+    qdd_r: &[A::S],
+) -> Vec<A::S> {
+    let mut d = DualAlg { inner: a };
+    let place = rnea::placements(&mut d, m);
+    let half = d.inner.constant(0.5);
+    let zero = d.inner.zero();
+    let velocity = qd
+        .iter()
+        .zip(qd_r)
+        .map(|(v, r)| (v.clone(), d.inner.mul(&half, r)))
+        .collect();
+    let acceleration = qdd_r.iter().map(|r| (zero.clone(), r.clone())).collect();
+    let state = State {
+        qd: Some(velocity),
+        qdd: Some(acceleration),
+        gravity: true,
+    };
+    rnea::rnea(&mut d, m, &place, &state, JointTerms::ARMATURE)
+        .into_iter()
+        .map(|(_, tangent)| tangent)
         .collect()
 }
 
@@ -175,29 +176,16 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         )));
     }
     let nominal_symbols = spec.nominal_symbols();
-    let all = JointTerms {
-        friction: true,
-        armature: true,
-    };
-    let none = JointTerms {
-        friction: false,
-        armature: false,
-    };
-    let armature_only = JointTerms {
-        friction: false,
-        armature: true,
-    };
-    let friction_only = JointTerms {
-        friction: true,
-        armature: false,
-    };
+    let all = JointTerms::ALL;
+    let armature_only = JointTerms::ARMATURE;
+    let friction_only = JointTerms::FRICTION;
 
     // Polynomial (regressor) forms.
     let qd_p = poly_vars(&mut g, n, Var::Qd);
     let u_p = poly_vars(&mut g, n, Var::U);
     let qdr_p = poly_vars(&mut g, n, Var::QdR);
     let qddr_p = poly_vars(&mut g, n, Var::QddR);
-    let (tau_full, tau_mass, tau_cor, tau_grav, d_poly, sl_base, friction_poly) = {
+    let (tau_full, tau_mass, tau_cor, tau_grav, d_poly, friction_poly) = {
         let mut a = PolyAlg { g: &mut g };
         let place = rnea::placements(&mut a, &sm);
         let full = rnea::rnea(
@@ -233,44 +221,8 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
             },
             friction_only,
         );
-        let grav = rnea::rnea(
-            &mut a,
-            &sm,
-            &place,
-            &State {
-                qd: None,
-                qdd: None,
-                gravity: true,
-            },
-            none,
-        );
-        let mut cols = Vec::with_capacity(n);
-        for j in 0..n {
-            let e = unit(a.g, n, j);
-            cols.push(rnea::rnea(
-                &mut a,
-                &sm,
-                &place,
-                &State {
-                    qd: None,
-                    qdd: Some(e),
-                    gravity: false,
-                },
-                armature_only,
-            ));
-        }
-        let d = symmetric(&cols);
-        let sl = rnea::rnea(
-            &mut a,
-            &sm,
-            &place,
-            &State {
-                qd: None,
-                qdd: Some(qddr_p.clone()),
-                gravity: true,
-            },
-            armature_only,
-        );
+        let grav = rnea::gravity_torques(&mut a, &sm, &place);
+        let d = symmetric(&rnea::crba(&mut a, &sm, &place));
         let friction: Vec<Poly> = (0..n)
             .map(|i| {
                 let dof = &sm.dofs[i];
@@ -282,19 +234,21 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
                 a.add(&v, &c)
             })
             .collect();
-        (full, mass, cor, grav, d, sl, friction)
+        (full, mass, cor, grav, d, friction)
     };
-    let c_poly = christoffel(&mut g, &d_poly, &qd_p);
-    // Slotine–Li: D q̈r + g (from the recursion) + C(q, q̇) q̇r + F(q̇).
-    let sl_poly: Vec<Poly> = (0..n)
-        .map(|k| {
-            let mut acc = sl_base[k].add(&friction_poly[k], &mut g);
-            for j in 0..n {
-                let term = c_poly[j][k].mul(&qdr_p[j], &mut g);
-                acc = acc.add(&term, &mut g);
-            }
-            acc
-        })
+    let direct = !sm.symbolic_geometry;
+    // The Christoffel matrix as polynomials is needed only to contract it with λ when the
+    // recursion cannot run on λ directly.
+    let c_poly = if direct {
+        Vec::new()
+    } else {
+        christoffel(&mut PolyAlg { g: &mut g }, &sm, &qd_p)
+    };
+    // Slotine–Li: D q̈r + C(q, q̇) q̇r + g (one dual recursion) + F(q̇).
+    let sl_poly: Vec<Poly> = slotine_li(&mut PolyAlg { g: &mut g }, &sm, &qd_p, &qdr_p, &qddr_p)
+        .iter()
+        .zip(&friction_poly)
+        .map(|(base, friction)| base.add(friction, &mut g))
         .collect();
 
     let mut set = BTreeSet::new();
@@ -345,7 +299,6 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         });
     };
 
-    let direct = !sm.symbolic_geometry;
     let qd_n = vars(&mut g, n, Var::Qd);
     let u_n = vars(&mut g, n, Var::U);
     {
@@ -368,21 +321,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
                 all,
             );
             push(&mut functions, "inverse_dynamics", n, 1, tau);
-            let mut cols = Vec::with_capacity(n);
-            for j in 0..n {
-                let e = unit_nodes(a.g, n, j);
-                cols.push(rnea::rnea(
-                    &mut a,
-                    &sm,
-                    &place,
-                    &State {
-                        qd: None,
-                        qdd: Some(e),
-                        gravity: false,
-                    },
-                    armature_only,
-                ));
-            }
+            let cols = rnea::crba(&mut a, &sm, &place);
             push(
                 &mut functions,
                 "mass_matrix",
@@ -413,24 +352,18 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
             let cor = tau_cor.iter().map(|p| a.contract(p)).collect();
             push(&mut functions, "coriolis", n, 1, cor);
         }
-        let cm: Vec<NodeId> = c_poly
-            .iter()
-            .flat_map(|col| col.iter().map(|p| a.contract(p)).collect::<Vec<_>>())
-            .collect();
+        let cm: Vec<NodeId> = if direct {
+            christoffel(&mut a, &sm, &qd_n).concat()
+        } else {
+            c_poly
+                .iter()
+                .flat_map(|col| col.iter().map(|p| a.contract(p)).collect::<Vec<_>>())
+                .collect()
+        };
         push(&mut functions, "coriolis_matrix", n, n, cm);
         let grav = if direct {
             let place = rnea::placements(&mut a, &sm);
-            rnea::rnea(
-                &mut a,
-                &sm,
-                &place,
-                &State {
-                    qd: None,
-                    qdd: None,
-                    gravity: true,
-                },
-                none,
-            )
+            rnea::gravity_torques(&mut a, &sm, &place)
         } else {
             tau_grav.iter().map(|p| a.contract(p)).collect()
         };
@@ -554,4 +487,73 @@ impl Derived {
         };
         Some(self.graph.eval(&f.outputs, &env))
     }
+
+    /// Evaluates a function's outputs in f32, as the generated f32 code does: inputs rounded to
+    /// f32, sin and cos taken in f32.
+    pub fn eval_f32(&self, name: &str, inputs: &Inputs<'_>) -> Option<Vec<f32>> {
+        let f = self.function(name)?;
+        let get = |v: &[f64], i: u16| v.get(usize::from(i)).copied().unwrap_or(0.0) as f32;
+        let env = |var: Var| match var {
+            Var::Sin(i) => get(inputs.q, i).sin(),
+            Var::Cos(i) => get(inputs.q, i).cos(),
+            Var::Q(i) => get(inputs.q, i),
+            Var::Qd(i) => get(inputs.qd, i),
+            Var::SignQd(i) => {
+                let v = get(inputs.qd, i);
+                if v > 0.0 {
+                    1.0
+                } else if v < 0.0 {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+            Var::U(i) => get(inputs.u, i),
+            Var::QdR(i) => get(inputs.qd_r, i),
+            Var::QddR(i) => get(inputs.qdd_r, i),
+            Var::Lambda(i) => get(inputs.lambda, i),
+            Var::Symbol(i) => get(inputs.symbols, i),
+        };
+        Some(self.graph.eval_f32(&f.outputs, &env))
+    }
+}
+
+/// Operation counts of the dynamics of the all-numeric model: every parameter at its nominal
+/// value, folded into the constants (what a generator for numeric parameters would emit).
+pub fn nominal_op_counts(
+    model: &Model,
+    spec: &Spec,
+) -> Result<Vec<(&'static str, OpCount)>, Error> {
+    let mut g = Graph::new();
+    let sm = SymModel::new(model, spec, &mut g)?;
+    let n = sm.dofs.len();
+    let nominal_symbols = spec.nominal_symbols();
+    let empty = BTreeMap::new();
+    let qd = vars(&mut g, n, Var::Qd);
+    let u = vars(&mut g, n, Var::U);
+    let mut a = NodeAlg {
+        g: &mut g,
+        lambda: &empty,
+        nominal: &nominal_symbols,
+    };
+    let place = rnea::placements(&mut a, &sm);
+    let run = |a: &mut NodeAlg<'_>,
+               qd: Option<Vec<NodeId>>,
+               qdd: Option<Vec<NodeId>>,
+               gravity: bool,
+               terms: JointTerms| {
+        rnea::rnea(a, &sm, &place, &State { qd, qdd, gravity }, terms)
+    };
+    let tau = run(&mut a, Some(qd.clone()), Some(u), true, JointTerms::ALL);
+    let mass = symmetric(&rnea::crba(&mut a, &sm, &place)).concat();
+    let coriolis = run(&mut a, Some(qd.clone()), None, false, JointTerms::FRICTION);
+    let gravity = rnea::gravity_torques(&mut a, &sm, &place);
+    let christoffel_matrix = christoffel(&mut a, &sm, &qd).concat();
+    Ok(vec![
+        ("inverse_dynamics", g.op_count(&tau)),
+        ("mass_matrix", g.op_count(&mass)),
+        ("coriolis", g.op_count(&coriolis)),
+        ("coriolis_matrix", g.op_count(&christoffel_matrix)),
+        ("gravity", g.op_count(&gravity)),
+    ])
 }

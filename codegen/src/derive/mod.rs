@@ -5,7 +5,7 @@ pub mod alg;
 pub mod functions;
 pub mod rnea;
 
-pub use functions::{Derived, Function, Inputs, derive};
+pub use functions::{Derived, Function, Inputs, derive, nominal_op_counts};
 
 #[cfg(test)]
 mod tests;
@@ -164,7 +164,7 @@ fn standard_of_urdf(g: &mut Graph, ip: &InertialPoly) -> [Poly; 10] {
         [e[1].clone(), e[3].clone(), e[4].clone()],
         [e[2].clone(), e[4].clone(), e[5].clone()],
     ];
-    let rotated = rotate_inertia(g, &rpy_matrix(ip.rpy), &local);
+    let rotated = rotate_inertia(g, &exact_rpy(ip.rpy), &local);
     let h: [Poly; 3] = std::array::from_fn(|k| m.mul(&c[k], g));
     let mut cc = Poly::zero();
     for ck in &c {
@@ -220,8 +220,29 @@ fn transform_standard(g: &mut Graph, s: &[Poly; 10], r: &M3, p: &[Poly; 3]) -> [
     pack(m, h, io)
 }
 
+/// Rotation entries this close to 0 or ±1 are a quarter turn written to finite precision
+/// (cos(π/2) evaluates to 6.1e-17; URDFs often write π/2 as 1.570796325, whose cosine is
+/// 4.9e-12). They become exact so that they fold away downstream; no output moves by more than
+/// about this much, relative, far below the 1e-9 agreement required with the oracle.
+const SNAP: f64 = 1e-10;
+
+/// The URDF rpy rotation with the rounding of quarter turns removed.
+fn exact_rpy(rpy: [f64; 3]) -> M3 {
+    rpy_matrix(rpy).map(|row| {
+        row.map(|x| {
+            if x.abs() < SNAP {
+                0.0
+            } else if (x.abs() - 1.0).abs() < SNAP {
+                x.signum()
+            } else {
+                x
+            }
+        })
+    })
+}
+
 fn origin_frame(g: &mut Graph, xyz: &[NumPoly; 3], rpy: [f64; 3]) -> (M3, [Poly; 3]) {
-    (rpy_matrix(rpy), std::array::from_fn(|k| num(g, &xyz[k])))
+    (exact_rpy(rpy), std::array::from_fn(|k| num(g, &xyz[k])))
 }
 
 fn has_symbol(p: &[Poly; 3]) -> bool {

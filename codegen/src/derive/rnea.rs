@@ -5,10 +5,16 @@
 
 use super::alg::Alg;
 use super::{M3, SymModel};
+
+const IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 use crate::expr::Var;
 
 pub type V3<S> = [S; 3];
 pub type R3<S> = [[S; 3]; 3];
+/// A rotation and an origin.
+pub type Pose<S> = (R3<S>, V3<S>);
+/// Two 3-vectors: (linear, angular) of a motion, or (force, moment) of a wrench.
+pub type Pair<S> = (V3<S>, V3<S>);
 
 fn dof_u16(i: usize) -> u16 {
     u16::try_from(i).unwrap_or(u16::MAX)
@@ -87,6 +93,11 @@ fn numeric_v<A: Alg>(a: &mut A, v: [f64; 3]) -> V3<A::S> {
 pub struct Placement<S> {
     pub r: R3<S>,
     pub p: V3<S>,
+    /// The same pose as two stages, parent ← joint frame at q = 0 ← body: the fixed origin
+    /// (numeric rotation, often a signed permutation) and the joint motion (a rotation about
+    /// the axis, or a shift along it). Transforming in stages keeps each one sparse.
+    pub fixed: Pose<S>,
+    pub motion: Pose<S>,
 }
 
 /// R = R_fixed·Rot(axis, q) by Rodrigues with sin q and cos q as atoms; prismatic joints shift p.
@@ -104,19 +115,28 @@ pub fn placements<A: Alg>(a: &mut A, m: &SymModel) -> Vec<Placement<A::S>> {
                 let along = mat_vec(a, &fixed, &axis);
                 let shift = scale(a, &q, &along);
                 let p = vadd(a, &p_fixed, &shift);
-                Placement { r: fixed, p }
+                let identity = numeric(a, &IDENTITY);
+                let local_shift = scale(a, &q, &axis);
+                Placement {
+                    r: fixed.clone(),
+                    p,
+                    fixed: (fixed, p_fixed),
+                    motion: (identity, local_shift),
+                }
             } else {
                 let s = a.var(Var::Sin(dof_u16(i)));
                 let c = a.var(Var::Cos(dof_u16(i)));
-                let one = a.constant(1.0);
-                let one_minus_c = a.sub(&one, &c);
+                // Rodrigues expanded as u·uᵀ + c·(1 − u·uᵀ) + s·[u]×, so that an axis along x, y or
+                // z folds to exact zeros and ones instead of c + (1 − c).
                 let rot: R3<A::S> = std::array::from_fn(|r| {
                     std::array::from_fn(|col| {
-                        let outer = a.constant(u[r] * u[col]);
-                        let mut value = a.mul(&outer, &one_minus_c);
-                        if r == col {
-                            value = a.add(&value, &c);
-                        } else {
+                        let outer = u[r] * u[col];
+                        let identity = if r == col { 1.0 } else { 0.0 };
+                        let fixed_part = a.constant(outer);
+                        let c_coef = a.constant(identity - outer);
+                        let c_term = a.mul(&c_coef, &c);
+                        let mut value = a.add(&fixed_part, &c_term);
+                        if r != col {
                             // [u]× entry (r, col): −ε(r, col, k) u_k.
                             let k = 3 - r - col;
                             let sign = if (col + 3 - r) % 3 == 1 { -1.0 } else { 1.0 };
@@ -128,7 +148,13 @@ pub fn placements<A: Alg>(a: &mut A, m: &SymModel) -> Vec<Placement<A::S>> {
                     })
                 });
                 let r = mat_mul(a, &fixed, &rot);
-                Placement { r, p: p_fixed }
+                let zero = numeric_v(a, [0.0; 3]);
+                Placement {
+                    r,
+                    p: p_fixed.clone(),
+                    fixed: (fixed, p_fixed),
+                    motion: (rot, zero),
+                }
             }
         })
         .collect()
@@ -170,7 +196,7 @@ pub fn forward<A: Alg>(
             None => {
                 let zero = [a.zero(), a.zero(), a.zero()];
                 let acc0 = if state.gravity {
-                    numeric_v(a, m.gravity.map(|x| -x))
+                    m.gravity.map(|x| a.gravity(-x))
                 } else {
                     zero.clone()
                 };
@@ -226,6 +252,25 @@ pub struct JointTerms {
     pub friction: bool,
     /// Rotor inertia times q̈.
     pub armature: bool,
+}
+
+impl JointTerms {
+    pub const ALL: Self = Self {
+        friction: true,
+        armature: true,
+    };
+    pub const NONE: Self = Self {
+        friction: false,
+        armature: false,
+    };
+    pub const ARMATURE: Self = Self {
+        friction: false,
+        armature: true,
+    };
+    pub const FRICTION: Self = Self {
+        friction: true,
+        armature: false,
+    };
 }
 
 /// Inverse dynamics τ for the given state, by the recursive Newton–Euler algorithm.
@@ -310,12 +355,8 @@ pub fn rnea<A: Alg>(
 }
 
 /// World (base) rotation and origin of every body.
-pub fn world_poses<A: Alg>(
-    a: &mut A,
-    m: &SymModel,
-    place: &[Placement<A::S>],
-) -> Vec<(R3<A::S>, V3<A::S>)> {
-    let mut poses: Vec<(R3<A::S>, V3<A::S>)> = Vec::with_capacity(m.dofs.len());
+pub fn world_poses<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>]) -> Vec<Pose<A::S>> {
+    let mut poses: Vec<Pose<A::S>> = Vec::with_capacity(m.dofs.len());
     for (i, dof) in m.dofs.iter().enumerate() {
         let pose = match dof.parent {
             Some(pi) => {
@@ -332,11 +373,7 @@ pub fn world_poses<A: Alg>(
 }
 
 /// The tip frame's pose in the base frame.
-pub fn tip_pose<A: Alg>(
-    a: &mut A,
-    m: &SymModel,
-    poses: &[(R3<A::S>, V3<A::S>)],
-) -> (R3<A::S>, V3<A::S>) {
+pub fn tip_pose<A: Alg>(a: &mut A, m: &SymModel, poses: &[Pose<A::S>]) -> Pose<A::S> {
     let r_local = numeric(a, &m.tip.r);
     let p_local: V3<A::S> = std::array::from_fn(|k| a.lift(&m.tip.p[k]));
     match m.tip.body {
@@ -366,9 +403,9 @@ pub fn chain(m: &SymModel, body: Option<usize>) -> Vec<usize> {
 pub fn tip_jacobian<A: Alg>(
     a: &mut A,
     m: &SymModel,
-    poses: &[(R3<A::S>, V3<A::S>)],
+    poses: &[Pose<A::S>],
     tip_origin: &V3<A::S>,
-) -> Vec<(V3<A::S>, V3<A::S>)> {
+) -> Vec<Pair<A::S>> {
     let on_chain = chain(m, m.tip.body);
     (0..m.dofs.len())
         .map(|j| {
@@ -394,9 +431,9 @@ pub fn tip_jacobian_dot_qd<A: Alg>(
     a: &mut A,
     m: &SymModel,
     place: &[Placement<A::S>],
-    poses: &[(R3<A::S>, V3<A::S>)],
+    poses: &[Pose<A::S>],
     qd: Vec<A::S>,
-) -> (V3<A::S>, V3<A::S>) {
+) -> Pair<A::S> {
     let Some(b) = m.tip.body else {
         let zero = [a.zero(), a.zero(), a.zero()];
         return (zero.clone(), zero);
@@ -420,4 +457,182 @@ pub fn tip_jacobian_dot_qd<A: Alg>(
     let lin = vadd(a, &lin, &wxwxp);
     let rb = &poses[b].0;
     (mat_vec(a, rb, &lin), mat_vec(a, rb, al))
+}
+
+/// Standard parameters of a rigid body: mass, first moment h = m·c, inertia about the origin.
+#[derive(Clone)]
+struct Inertia<S> {
+    mass: S,
+    h: V3<S>,
+    i: R3<S>,
+}
+
+fn add_inertia<A: Alg>(a: &mut A, x: &Inertia<A::S>, y: &Inertia<A::S>) -> Inertia<A::S> {
+    Inertia {
+        mass: a.add(&x.mass, &y.mass),
+        h: vadd(a, &x.h, &y.h),
+        i: std::array::from_fn(|r| std::array::from_fn(|c| a.add(&x.i[r][c], &y.i[r][c]))),
+    }
+}
+
+/// The inertia of a body whose frame sits at (r, p) in the new frame, about the new origin:
+/// R·I·Rᵀ + m(|p|²1 − p·pᵀ) + 2(p·y)1 − (p·yᵀ + y·pᵀ) with y = R·h.
+fn move_inertia<A: Alg>(a: &mut A, x: &Inertia<A::S>, pose: &Pose<A::S>) -> Inertia<A::S> {
+    let (r, p) = pose;
+    let y = mat_vec(a, r, &x.h);
+    let mp = scale(a, &x.mass, p);
+    let h = vadd(a, &y, &mp);
+    let ri = mat_mul(a, r, &x.i);
+    let pp = dot(a, p, p);
+    let py = dot(a, p, &y);
+    let two = a.constant(2.0);
+    let two_py = a.mul(&two, &py);
+    let mpp = a.mul(&x.mass, &pp);
+    let diagonal = a.add(&mpp, &two_py);
+    let mut i: R3<A::S> = std::array::from_fn(|_| std::array::from_fn(|_| a.zero()));
+    for row in 0..3 {
+        for col in row..3 {
+            let mut acc = a.zero();
+            for k in 0..3 {
+                let t = a.mul(&ri[row][k], &r[col][k]);
+                acc = a.add(&acc, &t);
+            }
+            if row == col {
+                acc = a.add(&acc, &diagonal);
+            }
+            let mpp_rc = a.mul(&mp[row], &p[col]);
+            let py_rc = a.mul(&p[row], &y[col]);
+            let yp_rc = a.mul(&y[row], &p[col]);
+            let off = a.add(&mpp_rc, &py_rc);
+            let off = a.add(&off, &yp_rc);
+            acc = a.sub(&acc, &off);
+            i[row][col] = acc.clone();
+            i[col][row] = acc;
+        }
+    }
+    Inertia {
+        mass: x.mass.clone(),
+        h,
+        i,
+    }
+}
+
+/// A force (f, n about the origin) given in a frame that sits at (r, p), in the new frame.
+fn move_force<A: Alg>(a: &mut A, force: &Pair<A::S>, pose: &Pose<A::S>) -> Pair<A::S> {
+    let (r, p) = pose;
+    let f = mat_vec(a, r, &force.0);
+    let n = mat_vec(a, r, &force.1);
+    let pxf = cross(a, p, &f);
+    (f, vadd(a, &n, &pxf))
+}
+
+fn body_inertia<A: Alg>(a: &mut A, m: &SymModel, i: usize) -> Inertia<A::S> {
+    let body = &m.bodies[i];
+    let e: Vec<A::S> = (4..10).map(|k| a.lift(&body[k])).collect();
+    Inertia {
+        mass: a.lift(&body[0]),
+        h: std::array::from_fn(|k| a.lift(&body[1 + k])),
+        i: [
+            [e[0].clone(), e[1].clone(), e[3].clone()],
+            [e[1].clone(), e[2].clone(), e[4].clone()],
+            [e[3].clone(), e[4].clone(), e[5].clone()],
+        ],
+    }
+}
+
+/// The mass matrix D(q) (armature on the diagonal) by the composite-rigid-body algorithm, in
+/// body frames; `cols[j][i]` = D(i, j) for i ≤ j (the upper triangle, columns).
+///
+/// Composite inertias and the column forces move to the parent in two stages (joint motion,
+/// then the fixed origin), so that a rotation about a coordinate axis followed by a quarter-turn
+/// origin never forms the products that would come back as sin² + cos².
+pub fn crba<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>]) -> Vec<Vec<A::S>> {
+    let n = m.dofs.len();
+    let mut composite: Vec<Inertia<A::S>> = (0..n).map(|i| body_inertia(a, m, i)).collect();
+    for i in (0..n).rev() {
+        if let Some(parent) = m.dofs[i].parent {
+            let in_joint = move_inertia(a, &composite[i], &place[i].motion);
+            let in_parent = move_inertia(a, &in_joint, &place[i].fixed);
+            composite[parent] = add_inertia(a, &composite[parent], &in_parent);
+        }
+    }
+    let mut cols: Vec<Vec<A::S>> = (0..n).map(|_| Vec::new()).collect();
+    for j in 0..n {
+        let dof = &m.dofs[j];
+        let axis = numeric_v(a, dof.axis);
+        let c = &composite[j];
+        // The force that a unit acceleration of joint j needs from the subtree of j.
+        let mut force = if dof.prismatic {
+            (scale(a, &c.mass, &axis), cross(a, &c.h, &axis))
+        } else {
+            (cross(a, &axis, &c.h), mat_vec(a, &c.i, &axis))
+        };
+        let mut column: Vec<A::S> = (0..=j).map(|_| a.zero()).collect();
+        let mut body = j;
+        loop {
+            let b = &m.dofs[body];
+            let z = numeric_v(a, b.axis);
+            let mut entry = if b.prismatic {
+                dot(a, &z, &force.0)
+            } else {
+                dot(a, &z, &force.1)
+            };
+            if body == j {
+                let armature = a.lift(&b.armature);
+                entry = a.add(&entry, &armature);
+            }
+            column[body] = entry;
+            let Some(parent) = b.parent else { break };
+            let in_joint = move_force(a, &force, &place[body].motion);
+            force = move_force(a, &in_joint, &place[body].fixed);
+            body = parent;
+        }
+        cols[j] = column;
+    }
+    cols
+}
+
+/// Gravity torques g(q) without a full recursion: gravity rotated down into each body frame, and
+/// each subtree's mass and first moment gathered up into its joint frame; τᵢ = zᵢ·(hᵢ × aᵢ)
+/// (revolute) or zᵢ·(mᵢ aᵢ) (prismatic), with a = −g the base acceleration that stands for
+/// gravity. Only 4 numbers per body move up, against 6 of force and 10 of inertia.
+pub fn gravity_torques<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>]) -> Vec<A::S> {
+    let n = m.dofs.len();
+    let mut acc: Vec<V3<A::S>> = Vec::with_capacity(n);
+    for (i, dof) in m.dofs.iter().enumerate() {
+        let above = match dof.parent {
+            Some(parent) => acc[parent].clone(),
+            None => m.gravity.map(|x| a.gravity(-x)),
+        };
+        acc.push(mat_t_vec(a, &place[i].r, &above));
+    }
+    let mut mass: Vec<A::S> = (0..n).map(|i| a.lift(&m.bodies[i][0])).collect();
+    let mut moment: Vec<V3<A::S>> = (0..n)
+        .map(|i| std::array::from_fn(|k| a.lift(&m.bodies[i][1 + k])))
+        .collect();
+    for i in (0..n).rev() {
+        if let Some(parent) = m.dofs[i].parent {
+            let mut h = moment[i].clone();
+            for (r, p) in [&place[i].motion, &place[i].fixed] {
+                let rotated = mat_vec(a, r, &h);
+                let shift = scale(a, &mass[i], p);
+                h = vadd(a, &rotated, &shift);
+            }
+            moment[parent] = vadd(a, &moment[parent], &h);
+            mass[parent] = a.add(&mass[parent], &mass[i]);
+        }
+    }
+    (0..n)
+        .map(|i| {
+            let dof = &m.dofs[i];
+            let z = numeric_v(a, dof.axis);
+            if dof.prismatic {
+                let f = scale(a, &mass[i], &acc[i]);
+                dot(a, &z, &f)
+            } else {
+                let torque = cross(a, &moment[i], &acc[i]);
+                dot(a, &z, &torque)
+            }
+        })
+        .collect()
 }

@@ -52,7 +52,7 @@ fn matvec(m: &[f64], rows: usize, v: &[f64]) -> Vec<f64> {
         .collect()
 }
 
-fn check_robot(path: &PathBuf) {
+fn check_robot(path: &std::path::Path) {
     let (spec, model) = Spec::load(path).unwrap_or_else(|e| panic!("{e}"));
     let derived: Derived = derive(&model, &spec).unwrap_or_else(|e| panic!("{e}"));
     let n = derived.n();
@@ -219,5 +219,136 @@ fn every_robot_spec_matches_the_oracle() {
     assert!(!specs.is_empty());
     for path in &specs {
         check_robot(path);
+    }
+}
+
+fn spec_named(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../robots/{name}/robot.toml"))
+}
+
+fn at_nominal(path: &std::path::Path) -> (Derived, Vec<f64>) {
+    let (spec, model) = Spec::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let derived = derive(&model, &spec).unwrap_or_else(|e| panic!("{e}"));
+    let symbols = spec.nominal_symbols();
+    let lambda = derived
+        .eval(
+            "lambda_from_symbols",
+            &Inputs {
+                symbols: &symbols,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+    (derived, lambda)
+}
+
+/// The Christoffel C is the one matrix with Ḋ = C + Cᵀ and C(q, x)y = C(q, y)x; Ḋ here is the
+/// exact derivative of the generated D along x (symbolic differentiation of its DAG).
+#[test]
+fn coriolis_matrix_is_the_christoffel_one() {
+    for name in ["planar2", "planar2_length", "ur5", "panda", "awkward"] {
+        let (mut derived, lambda) = at_nominal(&spec_named(name));
+        let n = derived.n();
+        let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+        let q = rng.vec(n, 2.0);
+        let x = rng.vec(n, 1.5);
+        let y = rng.vec(n, 1.5);
+        let c_at = |derived: &Derived, v: &[f64]| {
+            derived
+                .eval(
+                    "coriolis_matrix",
+                    &Inputs {
+                        q: &q,
+                        qd: v,
+                        lambda: &lambda,
+                        ..Default::default()
+                    },
+                )
+                .unwrap()
+        };
+        let cx = c_at(&derived, &x);
+        let cy = c_at(&derived, &y);
+        close(
+            &matvec(&cx, n, &y),
+            &matvec(&cy, n, &x),
+            &format!("{name}: C(q, x)y = C(q, y)x"),
+        );
+        let d_nodes = derived.function("mass_matrix").unwrap().outputs.clone();
+        let mut d_dot = vec![0.0; n * n];
+        for (k, x_k) in x.iter().enumerate() {
+            let mut memo = std::collections::HashMap::new();
+            let dof = u16::try_from(k).unwrap();
+            let partial: Vec<_> = d_nodes
+                .iter()
+                .map(|&node| derived.graph.diff(node, dof, &mut memo))
+                .collect();
+            let values = derived.graph.eval(&partial, &|v| match v {
+                crate::expr::Var::Sin(i) => q[usize::from(i)].sin(),
+                crate::expr::Var::Cos(i) => q[usize::from(i)].cos(),
+                crate::expr::Var::Q(i) => q[usize::from(i)],
+                crate::expr::Var::Lambda(i) => lambda[usize::from(i)],
+                _ => 0.0,
+            });
+            for (acc, v) in d_dot.iter_mut().zip(values) {
+                *acc += v * x_k;
+            }
+        }
+        let c_plus_ct: Vec<f64> = (0..n * n)
+            .map(|idx| {
+                let (col, row) = (idx / n, idx % n);
+                cx[col * n + row] + cx[row * n + col]
+            })
+            .collect();
+        close(&c_plus_ct, &d_dot, &format!("{name}: C + Cᵀ = Ḋ"));
+    }
+}
+
+/// The f32 variant evaluates the same DAG in single precision; its normwise relative error
+/// against f64 (measured about 1e-6) stays within ~170 f32 epsilons on planar2 and the 6- and
+/// 7-DoF arms.
+#[test]
+fn single_precision_stays_close_to_double() {
+    const BOUND: f64 = 2e-5;
+    for name in ["planar2", "ur5", "panda"] {
+        let (derived, lambda) = at_nominal(&spec_named(name));
+        let n = derived.n();
+        let mut rng = Rng(0xD1B5_4A32_D192_ED03);
+        for _ in 0..8 {
+            let q = rng.vec(n, 3.0);
+            let qd = rng.vec(n, 1.5);
+            let u = rng.vec(n, 1.0);
+            let inputs = Inputs {
+                q: &q,
+                qd: &qd,
+                u: &u,
+                qd_r: &qd,
+                qdd_r: &u,
+                lambda: &lambda,
+                ..Default::default()
+            };
+            for function in [
+                "inverse_dynamics",
+                "mass_matrix",
+                "coriolis",
+                "coriolis_matrix",
+                "gravity",
+                "regressor",
+                "regressor_slotine_li",
+                "tip_pose",
+                "tip_jacobian",
+            ] {
+                let double = derived.eval(function, &inputs).unwrap();
+                let single = derived.eval_f32(function, &inputs).unwrap();
+                let scale = double.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let error = double
+                    .iter()
+                    .zip(&single)
+                    .fold(0.0f64, |m, (d, s)| m.max((d - f64::from(*s)).abs()));
+                assert!(
+                    error <= BOUND * scale.max(1e-12),
+                    "{name} {function}: f32 error {error:e} against scale {scale:e}"
+                );
+            }
+        }
     }
 }

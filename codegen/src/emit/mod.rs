@@ -3,6 +3,10 @@
 //!
 //! Names from the URDF and the spec reach the output only as string literals escaped by
 //! `proc_macro2::Literal` or as identifiers rebuilt from `[a-z0-9_]`, never as raw text.
+//!
+//! Inputs are unpacked only where read (an unused half of `sincos` binds `_`), so the output
+//! compiles without warnings. Each function's operation count ([`op_counts`]) goes into the
+//! header and its doc; with [`EmitOptions::f32`] every function is repeated in single precision.
 
 mod print;
 
@@ -183,11 +187,58 @@ fn ret_of(f: &Function) -> Ret {
     }
 }
 
-fn ret_type(ret: &Ret) -> TokenStream {
+/// The scalar type of a generated function.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Precision {
+    F64,
+    /// Single precision, for microcontrollers: `NAME_f32` inherent functions.
+    F32,
+}
+
+impl Precision {
+    /// Vector type of `n` entries, as tokens and as text (for constructor paths).
+    fn vector(self, n: usize) -> (TokenStream, String) {
+        match self {
+            Precision::F64 => (
+                quote!(::dynreg::Vector<#n>),
+                format!("::dynreg::Vector::<{n}>"),
+            ),
+            Precision::F32 => (
+                quote!(::dynreg::nalgebra::SVector<f32, #n>),
+                format!("::dynreg::nalgebra::SVector::<f32, {n}>"),
+            ),
+        }
+    }
+
+    fn matrix(self, r: usize, c: usize) -> (TokenStream, String) {
+        match self {
+            Precision::F64 => (
+                quote!(::dynreg::Matrix<#r, #c>),
+                format!("::dynreg::Matrix::<{r}, {c}>"),
+            ),
+            Precision::F32 => (
+                quote!(::dynreg::nalgebra::SMatrix<f32, #r, #c>),
+                format!("::dynreg::nalgebra::SMatrix::<f32, {r}, {c}>"),
+            ),
+        }
+    }
+
+    fn scalar(self) -> &'static str {
+        match self {
+            Precision::F64 => "f64",
+            Precision::F32 => "f32",
+        }
+    }
+}
+
+fn ret_type(ret: &Ret, precision: Precision) -> TokenStream {
     match ret {
-        Ret::Vector(n) => quote!(::dynreg::Vector<#n>),
-        Ret::Matrix(r, c) => quote!(::dynreg::Matrix<#r, #c>),
-        Ret::Pose => quote!(::dynreg::nalgebra::Isometry3<f64>),
+        Ret::Vector(n) => precision.vector(*n).0,
+        Ret::Matrix(r, c) => precision.matrix(*r, *c).0,
+        Ret::Pose => match precision {
+            Precision::F64 => quote!(::dynreg::nalgebra::Isometry3<f64>),
+            Precision::F32 => quote!(::dynreg::nalgebra::Isometry3<f32>),
+        },
     }
 }
 
@@ -201,9 +252,14 @@ fn emit_function(
     f: &Function,
     sig: &Signature,
     public: bool,
+    precision: Precision,
 ) -> Result<Emitted, String> {
     let count = d.graph.op_count(&f.outputs);
-    let body = print::Body::new(&d.graph, &f.outputs);
+    let body = print::Body::new(&d.graph, &f.outputs, precision == Precision::F32);
+    let sincos_fn = match precision {
+        Precision::F64 => "sincos",
+        Precision::F32 => "sincosf",
+    };
     // Which inputs are read, to unpack only those (unused bindings would warn).
     let mut used: Vec<Var> = body.vars().to_vec();
     used.sort();
@@ -257,8 +313,13 @@ fn emit_function(
             pattern.join(", ")
         ));
         for i in sincos {
+            // Bind only the halves that are read, so that no binding is unused.
+            let sin = used.contains(&Var::Sin(i)).then(|| format!("s_{i}"));
+            let cos = used.contains(&Var::Cos(i)).then(|| format!("c_{i}"));
             code.push_str(&format!(
-                "let (s_{i}, c_{i}) = ::dynreg::math::sincos(q_{i});\n"
+                "let ({}, {}) = ::dynreg::math::{sincos_fn}(q_{i});\n",
+                sin.unwrap_or_else(|| "_".to_string()),
+                cos.unwrap_or_else(|| "_".to_string())
             ));
         }
         if arg == Arg::Qd {
@@ -275,7 +336,8 @@ fn emit_function(
     let ret = ret_of(f);
     match ret {
         Ret::Vector(n) => code.push_str(&format!(
-            "::dynreg::Vector::<{n}>::from_array_storage(::dynreg::nalgebra::ArrayStorage([[{}]]))",
+            "{}::from_array_storage(::dynreg::nalgebra::ArrayStorage([[{}]]))",
+            precision.vector(n).1,
             outputs.join(", ")
         )),
         Ret::Matrix(r, c) => {
@@ -283,7 +345,8 @@ fn emit_function(
                 .map(|j| format!("[{}]", outputs[j * r..(j + 1) * r].join(", ")))
                 .collect();
             code.push_str(&format!(
-                "::dynreg::Matrix::<{r}, {c}>::from_array_storage(::dynreg::nalgebra::ArrayStorage([{}]))",
+                "{}::from_array_storage(::dynreg::nalgebra::ArrayStorage([{}]))",
+                precision.matrix(r, c).1,
                 cols.join(", ")
             ));
         }
@@ -291,9 +354,10 @@ fn emit_function(
             // outputs: rotation column-major (9), then translation (3).
             let m = |row: usize, col: usize| outputs[col * 3 + row].clone();
             code.push_str(&format!(
-                "let rotation = ::dynreg::nalgebra::Rotation3::from_matrix_unchecked(::dynreg::nalgebra::Matrix3::new({}, {}, {}, {}, {}, {}, {}, {}, {}));\n\
+                "let rotation = ::dynreg::nalgebra::Rotation3::<{}>::from_matrix_unchecked(::dynreg::nalgebra::Matrix3::new({}, {}, {}, {}, {}, {}, {}, {}, {}));\n\
                  ::dynreg::nalgebra::Isometry3::from_parts(::dynreg::nalgebra::Translation3::new({}, {}, {}), \
                  ::dynreg::nalgebra::UnitQuaternion::from_rotation_matrix(&rotation))",
+                precision.scalar(),
                 m(0, 0),
                 m(0, 1),
                 m(0, 2),
@@ -312,24 +376,37 @@ fn emit_function(
     let body_tokens: TokenStream = format!("{{\n{code}\n}}")
         .parse()
         .map_err(|e| format!("generated body of {} does not lex: {e}", f.name))?;
-    let fn_name = format_ident!("{}", f.name);
-    let ret_ty = ret_type(&ret);
+    let fn_name = match precision {
+        Precision::F64 => format_ident!("{}", f.name),
+        Precision::F32 => format_ident!("{}_f32", f.name),
+    };
+    let ret_ty = ret_type(&ret, precision);
     let params_tokens: Vec<TokenStream> = params
         .iter()
         .map(|(name, size)| {
             let ident = format_ident!("{}", name);
-            quote!(#ident: &::dynreg::Vector<#size>)
+            let ty = precision.vector(*size).0;
+            quote!(#ident: &#ty)
         })
         .collect();
     let counts = format!(
         "Cost: {} multiplications, {} additions, {} negations.",
         count.mul, count.add, count.neg
     );
-    let doc = if sig.doc.is_empty() {
-        quote!(#[doc = #counts])
-    } else {
-        let d = sig.doc;
-        quote!(#[doc = #d] #[doc = ""] #[doc = #counts])
+    let doc = match (precision, sig.doc.is_empty()) {
+        (Precision::F32, _) => {
+            let what = format!(
+                "`{}` in single precision (trigonometry through `sincosf`), for targets \
+                 without fast f64.",
+                f.name
+            );
+            quote!(#[doc = #what] #[doc = ""] #[doc = #counts])
+        }
+        (Precision::F64, true) => quote!(#[doc = #counts]),
+        (Precision::F64, false) => {
+            let d = sig.doc;
+            quote!(#[doc = #d] #[doc = ""] #[doc = #counts])
+        }
     };
     let vis = if public { quote!(pub) } else { quote!() };
     let tokens = quote! {
@@ -357,12 +434,49 @@ fn f64_literal(v: f64) -> TokenStream {
     text.parse().unwrap_or_else(|_| quote!(0.0))
 }
 
-/// The whole generated file.
+/// What to emit beyond the `Manipulator` implementation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EmitOptions {
+    /// Also emit every function in single precision, as inherent `NAME_f32` functions on the
+    /// model type (for microcontrollers without a fast f64 unit). On by default: it adds about
+    /// half again to the file and its compile time, and unused functions cost nothing at run time.
+    pub f32: bool,
+}
+
+impl Default for EmitOptions {
+    fn default() -> Self {
+        Self { f32: true }
+    }
+}
+
+/// Operation counts of every generated function, in emission order (what the header prints).
+pub fn op_counts(d: &Derived) -> Vec<(&'static str, OpCount)> {
+    SIGNATURES
+        .iter()
+        .filter_map(|sig| {
+            d.function(sig.name)
+                .map(|f| (sig.name, d.graph.op_count(&f.outputs)))
+        })
+        .collect()
+}
+
+/// The whole generated file, with the default [`EmitOptions`].
 pub fn emit(
     d: &Derived,
     spec_name: &str,
     type_name: &str,
     provenance: &Provenance,
+) -> Result<String, String> {
+    emit_with(d, spec_name, type_name, provenance, EmitOptions::default())
+}
+
+/// The whole generated file.
+pub fn emit_with(
+    d: &Derived,
+    spec_name: &str,
+    type_name: &str,
+    provenance: &Provenance,
+    options: EmitOptions,
 ) -> Result<String, String> {
     let n = d.n();
     let p = d.p();
@@ -380,14 +494,18 @@ pub fn emit(
     let mut trait_fns = Vec::new();
     let mut inherent_fns = Vec::new();
     let mut symbol_fns = Vec::new();
+    let mut single_fns = Vec::new();
     let mut counts = Vec::new();
     for sig in SIGNATURES {
         let f = d
             .function(sig.name)
             .ok_or_else(|| format!("internal: function {} was not derived", sig.name))?;
         let public = sig.name == "friction";
-        let e = emit_function(d, f, sig, public)?;
+        let e = emit_function(d, f, sig, public, Precision::F64)?;
         counts.push((sig.name, e.count));
+        if options.f32 && sig.name != "lambda_from_symbols" {
+            single_fns.push(emit_function(d, f, sig, true, Precision::F32)?.tokens);
+        }
         match sig.name {
             "friction" => inherent_fns.push(e.tokens),
             "lambda_from_symbols" => symbol_fns.push(e.tokens),
@@ -407,7 +525,7 @@ pub fn emit(
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
         pub struct #ty;
 
-        #[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names)]
+        #[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::similar_names)]
         impl #ty {
             /// Number of degrees of freedom N.
             pub const DOF: usize = #n;
@@ -418,6 +536,7 @@ pub fn emit(
             /// Gravity in the base frame (m/s²).
             pub const GRAVITY: [f64; 3] = [#(#gravity),*];
             #(#inherent_fns)*
+            #(#single_fns)*
         }
 
         #[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::similar_names)]

@@ -50,6 +50,28 @@ pub fn float(v: f64) -> String {
     }
 }
 
+/// A Rust f32 literal: the value rounded to f32, printed shortest (so no excess digits).
+pub fn float32(v: f64) -> String {
+    let v = v as f32;
+    if v.is_nan() {
+        return "f32::NAN".to_string();
+    }
+    if v.is_infinite() {
+        return if v > 0.0 {
+            "f32::INFINITY"
+        } else {
+            "f32::NEG_INFINITY"
+        }
+        .to_string();
+    }
+    let text = format!("{v:?}");
+    if text.contains(['.', 'e', 'E']) {
+        text
+    } else {
+        format!("{text}.0")
+    }
+}
+
 pub struct Body {
     statements: String,
     repr: HashMap<NodeId, (String, u8)>,
@@ -57,7 +79,9 @@ pub struct Body {
 }
 
 impl Body {
-    pub fn new(g: &Graph, outputs: &[NodeId]) -> Body {
+    /// The statements of `outputs`; constants printed as f32 literals when `single` is set.
+    pub fn new(g: &Graph, outputs: &[NodeId], single: bool) -> Body {
+        let literal = if single { float32 } else { float };
         let live = g.reachable(outputs);
         let mut uses: HashMap<NodeId, usize> = HashMap::new();
         for &o in outputs {
@@ -86,7 +110,7 @@ impl Body {
                 Node::Const(bits) => {
                     let v = f64::from_bits(bits);
                     let prec = if v < 0.0 { UNARY } else { ATOM };
-                    (float(v), prec, 0)
+                    (literal(v), prec, 0)
                 }
                 Node::Var(v) => (var_name(v), ATOM, 0),
                 Node::Mul(a, b) => {
@@ -121,7 +145,7 @@ impl Body {
                                 })
                             }
                             Node::Const(bits) if f64::from_bits(bits) < 0.0 => {
-                                Some(float(-f64::from_bits(bits)))
+                                Some(literal(-f64::from_bits(bits)))
                             }
                             _ => None,
                         }

@@ -128,11 +128,14 @@ impl Graph {
     }
 
     pub fn add(&mut self, a: NodeId, b: NodeId) -> NodeId {
-        match (self.const_value(a), self.const_value(b)) {
-            (Some(x), Some(y)) => return self.constant(x + y),
-            (Some(x), _) if x == 0.0 => return b,
-            (_, Some(y)) if y == 0.0 => return a,
-            _ => {}
+        if let (Some(x), Some(y)) = (self.const_value(a), self.const_value(b)) {
+            return self.constant(x + y);
+        }
+        if self.is_zero(a) {
+            return b;
+        }
+        if self.is_zero(b) {
+            return a;
         }
         match (self.node(a), self.node(b)) {
             (Node::Neg(x), _) if x == b => return self.zero(),
@@ -147,8 +150,33 @@ impl Graph {
             let two = self.constant(2.0);
             return self.mul(two, a);
         }
+        // k·x + k·y = k·(x + y) and k·x − k·y = k·(x − y): one multiplication instead of two.
+        if let Some((k, x, y)) = self.common_factor(a, b) {
+            let sum = self.add(x, y);
+            return self.mul(k, sum);
+        }
         let (lo, hi) = if a <= b { (a, b) } else { (b, a) };
         self.intern(Node::Add(lo, hi))
+    }
+
+    /// (k, x, y) when a = k·x and b = ±k·y for one constant k (y then carries the sign).
+    fn common_factor(&mut self, a: NodeId, b: NodeId) -> Option<(NodeId, NodeId, NodeId)> {
+        let scaled = |g: &Self, id: NodeId| match g.node(id) {
+            Node::Mul(k, x) if g.const_value(k).is_some() => Some((k, x, false)),
+            Node::Neg(inner) => match g.node(inner) {
+                Node::Mul(k, x) if g.const_value(k).is_some() => Some((k, x, true)),
+                _ => None,
+            },
+            _ => None,
+        };
+        let (ka, x, negative_a) = scaled(self, a)?;
+        let (kb, y, negative_b) = scaled(self, b)?;
+        if ka != kb {
+            return None;
+        }
+        let x = if negative_a { self.neg(x) } else { x };
+        let y = if negative_b { self.neg(y) } else { y };
+        Some((ka, x, y))
     }
 
     pub fn sub(&mut self, a: NodeId, b: NodeId) -> NodeId {
@@ -283,6 +311,24 @@ impl Graph {
         for node in &self.nodes[..max] {
             let value = match *node {
                 Node::Const(bits) => f64::from_bits(bits),
+                Node::Var(v) => env(v),
+                Node::Add(a, b) => values[a.index()] + values[b.index()],
+                Node::Mul(a, b) => values[a.index()] * values[b.index()],
+                Node::Neg(a) => -values[a.index()],
+            };
+            values.push(value);
+        }
+        roots.iter().map(|r| values[r.index()]).collect()
+    }
+
+    /// Evaluates nodes in f32, every constant rounded to f32 first: what generated f32 code
+    /// computes, operation for operation.
+    pub fn eval_f32(&self, roots: &[NodeId], env: &dyn Fn(Var) -> f32) -> Vec<f32> {
+        let max = roots.iter().map(|r| r.index()).max().map_or(0, |m| m + 1);
+        let mut values: Vec<f32> = Vec::with_capacity(max);
+        for node in &self.nodes[..max] {
+            let value = match *node {
+                Node::Const(bits) => f64::from_bits(bits) as f32,
                 Node::Var(v) => env(v),
                 Node::Add(a, b) => values[a.index()] + values[b.index()],
                 Node::Mul(a, b) => values[a.index()] * values[b.index()],
