@@ -59,7 +59,8 @@ pub enum DiscreteUpdate {
     /// factor passes −1, i.e. for κh > 2 as soon as σ² ≫ δ0 (κ = 1000: h > 2 ms).
     ForwardEuler,
     /// Backward Euler of the law, in closed form because ξ is affine in λ̂ with slope H:
-    /// (I + κh HᵀRH)Δ = −κh HᵀRξ, λ̂ ← λ̂ + Δ. On the linear model the error becomes
+    /// (I + κh HᵀRH)Δ = −κh HᵀRξ, λ̂ ← λ̂ + Δ, solved as Δ = −κh Hᵀ((1 + κh)HHᵀ + δ0 I)⁻¹ξ
+    /// (an N×N system, however large P). On the linear model the error becomes
     /// (I + κh HᵀRH)⁻¹Δλ: a factor 1/(1 + κh·σ²/(σ² + δ0)) ∈ (0, 1] per direction, for every
     /// κh > 0.
     Implicit,
@@ -622,6 +623,19 @@ fn inputs_finite<const N: usize>(q: &Vector<N>, qd: &Vector<N>, resolved: &Resol
         && ctl::all_finite(&resolved.filter_input)
 }
 
+/// The backward-Euler increment Δ = −g (I + g HᵀRH)⁻¹HᵀRξ with R = (HHᵀ + δ0 I)⁻¹ and g = κh,
+/// computed as −g Hᵀ((1 + g)HHᵀ + δ0 I)⁻¹ξ (push-through identity): one N×N factorization
+/// instead of a P×P one, which is what keeps the step cheap when P ≫ N.
+fn implicit_increment<const N: usize, const P: usize>(
+    h: &Matrix<N, P>,
+    xi: &Vector<N>,
+    gain: f64,
+    delta0: f64,
+) -> Option<Vector<P>> {
+    let system = h * h.transpose() * (1.0 + gain) + Matrix::<N, N>::identity() * delta0;
+    Some(h.transpose() * system.cholesky()?.solve(xi) * (-gain))
+}
+
 /// HHᵀ + δ0 I (N×N).
 fn regularized_gram<const N: usize, const P: usize>(h: &Matrix<N, P>, delta0: f64) -> Matrix<N, N> {
     h * h.transpose() + Matrix::<N, N>::identity() * delta0
@@ -696,14 +710,12 @@ where
     fn increment(&self, h_mat: &Matrix<N, P>, xi: &Vector<N>) -> Option<Vector<P>> {
         let cfg = &self.nam.config;
         let gain = cfg.kappa * self.filter.period();
-        let ch = regularized_gram(h_mat, cfg.delta0).cholesky()?;
-        let rhs = h_mat.transpose() * ch.solve(xi) * (-gain);
         let delta = match self.update {
-            DiscreteUpdate::ForwardEuler => rhs,
-            DiscreteUpdate::Implicit => {
-                let g = Matrix::<P, P>::identity() + h_mat.transpose() * ch.solve(h_mat) * gain;
-                g.cholesky()?.solve(&rhs)
+            DiscreteUpdate::ForwardEuler => {
+                let ch = regularized_gram(h_mat, cfg.delta0).cholesky()?;
+                h_mat.transpose() * ch.solve(xi) * (-gain)
             }
+            DiscreteUpdate::Implicit => implicit_increment(h_mat, xi, gain, cfg.delta0)?,
         };
         ctl::all_finite(&delta).then_some(delta)
     }
@@ -787,6 +799,28 @@ where
             q_desired: resolved.q_desired,
             lambda_hat: s.lambda,
             status,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The N×N form of the implicit step equals the P×P system it replaces.
+    #[test]
+    fn implicit_increment_equals_the_full_system() {
+        let h = Matrix::<2, 5>::from_fn(|i, j| ((3 * i + 7 * j) % 11) as f64 / 5.0 - 1.0);
+        let xi = Vector::<2>::new(0.3, -1.2);
+        for (gain, delta0) in [(0.01, 1e-3), (5.0, 1e-3), (200.0, 1e-6), (1.0, 0.5)] {
+            let r = regularized_gram(&h, delta0).try_inverse().unwrap();
+            let full = Matrix::<5, 5>::identity() + h.transpose() * r * h * gain;
+            let expected = full.try_inverse().unwrap() * h.transpose() * r * xi * (-gain);
+            let got = implicit_increment(&h, &xi, gain, delta0).unwrap();
+            assert!(
+                (got - expected).norm() <= 1e-12 * expected.norm().max(1.0),
+                "{got} {expected}"
+            );
         }
     }
 }
