@@ -143,6 +143,29 @@ impl<const N: usize> Block2<N> {
     }
 }
 
+/// Whether every eigenvalue of `a` lies strictly inside the unit circle, decided by repeated
+/// squaring: ρ(A) < 1 exactly when A^k → 0, and A^(2^m) reaches that limit (or diverges) within
+/// 64 squarings for any spectral radius farther than about 1e-17 from 1. Unlike a test on the
+/// characteristic polynomial, this stays reliable when the 2N eigenvalues cluster near 1, as they
+/// do for a fast sample rate (h = 1 ms gives |z| ≈ 1 − ωh for every joint).
+pub fn is_schur_stable<const N: usize>(a: &Block2<N>) -> bool {
+    if !a.is_finite() {
+        return false;
+    }
+    let mut power = *a;
+    for _ in 0..64 {
+        let norm = power.norm_inf();
+        if !norm.is_finite() || norm > 1e100 {
+            return false;
+        }
+        if norm < 1e-30 {
+            return true;
+        }
+        power = power.mul(&power);
+    }
+    false
+}
+
 /// e^{A h} and ∫₀ʰ e^{A s} ds, by a Taylor series on h/2^s followed by s doublings
 /// (Φ(2τ) = Φ(τ)², Γ(2τ) = (I + Φ(τ)) Γ(τ)).
 pub fn exp_and_integral<const N: usize>(a: &Block2<N>, h: f64) -> (Block2<N>, Block2<N>) {

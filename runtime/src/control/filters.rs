@@ -69,8 +69,7 @@ impl<const N: usize> DiscreteFilter<N> {
             b21: g_bottom * gains.k1(),
             b22: i + g_bottom * gains.k2(),
         };
-        let poly = linalg::characteristic_polynomial(&ad)?;
-        if !(ad.is_finite() && linalg::is_schur_polynomial(&poly, 2 * N)) {
+        if !linalg::is_schur_stable(&ad) {
             return None;
         }
         Some(Self {
@@ -176,6 +175,18 @@ mod tests {
         let reference = rk4(|x| (x.1, u), (p, w), h);
         assert!((p1 - reference.0).norm() < 1e-12);
         assert!((w1 - reference.1).norm() < 1e-12);
+    }
+
+    /// Seven joints at 1 kHz put all 14 eigenvalues within 1e-2 of 1, where a test on the
+    /// characteristic polynomial loses its accuracy; the loop is stable and must be accepted.
+    #[test]
+    fn sampled_loop_of_seven_joints_at_one_kilohertz_is_accepted() {
+        let g = Gains::<7>::decoupled(5.0, 1.0).unwrap();
+        for h in [1e-4, 1e-3, 4e-3] {
+            assert!(DiscreteFilter::sampled_loop(&g, h).is_some(), "h = {h}");
+        }
+        // One joint's loop at h = 1 s is [[−11.5, −4], [−25, −9]]: trace −20.5, unstable.
+        assert!(DiscreteFilter::sampled_loop(&g, 1.0).is_none());
     }
 
     #[test]
