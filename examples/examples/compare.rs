@@ -135,6 +135,78 @@ fn row<const N: usize, const P: usize>(
     }
 }
 
+/// The effect of each robust modification alone, on the noisy-measurement scenario.
+fn modification_section<M, const N: usize, const P: usize>(model: &M, tuning: &Tuning) -> String
+where
+    M: Manipulator<N, P> + Clone + Send + Sync + 'static,
+{
+    let scenarios = compare::scenarios(model, 10.0);
+    let noisy = scenarios
+        .iter()
+        .find(|s| s.case.name.starts_with("noise"))
+        .unwrap_or(&scenarios[0]);
+    let variants: [(&str, Law, Tuning); 6] = [
+        ("none", Law::SlotineLi, *tuning),
+        (
+            "projection (physical set, D̂ ⪰ margin)",
+            Law::SlotineLiRobust,
+            *tuning,
+        ),
+        (
+            "projection + σ-modification (σ = 0.1 /s)",
+            Law::SlotineLiRobust,
+            Tuning {
+                sigma: 0.1,
+                ..*tuning
+            },
+        ),
+        (
+            "projection + dead zone (width 0.02)",
+            Law::SlotineLiRobust,
+            Tuning {
+                dead_zone: 0.02,
+                ..*tuning
+            },
+        ),
+        ("none", Law::Nam, *tuning),
+        (
+            "projection (physical set, D̂ ⪰ margin)",
+            Law::NamRobust,
+            *tuning,
+        ),
+    ];
+    let mut md = format!(
+        "Each robust modification on {} alone: scenario \"{}\", 10 s.\n\n\
+         | robot | law | modification | final RMS (rad) | ‖λ̂−λ‖/‖λ‖ end | peak τ (N·m) |\n\
+         |---|---|---|---|---|---|\n",
+        M::NAME,
+        noisy.case.name
+    );
+    for (label, law, t) in variants {
+        let cell = compare::run_law(law, model, &noisy.plant(model), &noisy.case, &t, false)
+            .map(|trace| Metrics::of(&trace, noisy.case.lambda_final.as_ref()));
+        let _ = match cell {
+            Ok(m) => writeln!(
+                md,
+                "| {} | {} | {label} | {:.2e} | {} | {:.1} |",
+                M::NAME,
+                law.name(),
+                m.final_joint_rms,
+                m.parameter_error.map_or("—".into(), |e| format!("{e:.3}")),
+                m.peak_torque
+            ),
+            Err(e) => writeln!(
+                md,
+                "| {} | {} | {label} | failed: {e} | | |",
+                M::NAME,
+                law.name()
+            ),
+        };
+    }
+    md.push('\n');
+    md
+}
+
 fn sweep_section<M, const N: usize, const P: usize>(
     model: &M,
     tuning: &Tuning,
@@ -172,12 +244,14 @@ fn main() -> std::io::Result<()> {
         let tuning = base.scaled_to::<2, 2>();
         let extras = planar2_extras(&tuning, 20.0);
         md.push_str(&robot_section(&Planar2, 20.0, &tuning, &args.out, extras)?);
+        md.push_str(&modification_section(&Planar2, &tuning));
         sweeps.push_str(&sweep_section(&Planar2, &tuning, &settings));
         sweeps.push('\n');
     }
     if wanted("ur5") {
         let tuning = base.scaled_to::<6, 8>();
         md.push_str(&robot_section(&Ur5, 10.0, &tuning, &args.out, Vec::new())?);
+        md.push_str(&modification_section(&Ur5, &tuning));
         sweeps.push_str(&sweep_section(&Ur5, &tuning, &settings));
         sweeps.push('\n');
     }

@@ -21,7 +21,7 @@ where
         model,
         &scenario.plant(model),
         &scenario.case,
-        &Tuning::default(),
+        &Tuning::for_model::<M, N, P>(),
         false,
     )
     .unwrap();
@@ -63,7 +63,8 @@ fn every_adaptive_law_beats_computed_torque_with_wrong_parameters_on_ur5() {
 #[test]
 fn projection_keeps_nam_mass_matrix_positive_definite_on_the_point_mass_payload() {
     let scenarios = compare::scenarios(&Planar2, 20.0);
-    let (case, tuning) = planar::paper_point_mass_case(&scenarios[0], &Tuning::default());
+    let (case, tuning) =
+        planar::paper_point_mass_case(&scenarios[0], &Tuning::for_model::<Planar2, 2, 2>());
     let plant = planar::point_mass_plant();
     let smallest_eigen = |law: Law| {
         let trace = compare::run_law(law, &Planar2, &plant, &case, &tuning, false).unwrap();
@@ -96,7 +97,12 @@ where
     M: Manipulator<N, P> + Clone + Send + Sync + 'static,
 {
     let scenarios = compare::scenarios(model, duration);
-    let rows = compare::compare(model, &scenarios, &Law::ALL, &Tuning::default());
+    let rows = compare::compare(
+        model,
+        &scenarios,
+        &Law::ALL,
+        &Tuning::for_model::<M, N, P>(),
+    );
     assert_eq!(rows.len(), scenarios.len() * Law::ALL.len());
     for r in rows {
         let m = r
@@ -117,11 +123,15 @@ where
 fn no_law_emits_nan_in_any_scenario_on_planar2() {
     no_law_emits_nan(&Planar2, 20.0);
     let scenarios = compare::scenarios(&Planar2, 20.0);
-    let (paper, tuning) = planar::paper_point_mass_case(&scenarios[0], &Tuning::default());
+    let (paper, tuning) =
+        planar::paper_point_mass_case(&scenarios[0], &Tuning::for_model::<Planar2, 2, 2>());
     let plant = planar::point_mass_plant();
     for law in Law::ALL {
         for (case, tuning) in [
-            (planar::point_mass_case(&scenarios[0]), Tuning::default()),
+            (
+                planar::point_mass_case(&scenarios[0]),
+                Tuning::for_model::<Planar2, 2, 2>(),
+            ),
             (paper.clone(), tuning),
         ] {
             let trace = compare::run_law(law, &Planar2, &plant, &case, &tuning, false).unwrap();

@@ -8,7 +8,7 @@ use dynreg::control::filters::DiscreteFilter;
 use dynreg::control::gains::Gains;
 use dynreg::control::nam::{DiscreteUpdate, Discretization, Nam, NamConfig};
 use dynreg::control::reference::Reference;
-use dynreg::control::robust::{Modifications, Saturation, min_eigen};
+use dynreg::control::robust::{DeadZone, Leakage, Modifications, Saturation, min_eigen};
 use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig};
 use dynreg::control::{ContinuousController, SampledController};
 use dynreg::{Manipulator, Vector};
@@ -89,7 +89,8 @@ pub struct Tuning {
     pub kappa: f64,
     /// Nam's δ0.
     pub delta0: f64,
-    /// Slotine–Li Γ from [`profile::adaptation_gains`] with this dimensionless γ.
+    /// Dimensionless adaptation gain γ of [`profile::adaptation_gains`] (Slotine–Li Γ, the
+    /// composite law's G(0)).
     pub gamma: f64,
     /// Composite: G(0) = g0·Γ.
     pub composite_initial_gain: f64,
@@ -99,10 +100,15 @@ pub struct Tuning {
     pub composite_trace_bound: f64,
     /// Composite: prediction filter bandwidth (rad/s).
     pub composite_filter: f64,
-    /// Margin of the physical-set projection (kg, kg·m²).
+    /// Margin of the physical-set projection (kg, kg·m²); small, since real URDFs sit close to
+    /// the boundary (Panda's link 2: λ_min of its pseudo-inertia is 8.6e-7).
     pub physical_margin: f64,
     /// D̂ ⪰ this × λ_min(D(q_home; λ_nominal)) under projection.
     pub mass_matrix_margin: f64,
+    /// σ of a fixed σ-modification toward the nominal λ in the robust laws (0: off).
+    pub sigma: f64,
+    /// Width of a dead zone on the adaptation error in the robust laws (0: off).
+    pub dead_zone: f64,
 }
 
 impl Default for Tuning {
@@ -117,8 +123,10 @@ impl Default for Tuning {
             composite_forgetting: 0.5,
             composite_trace_bound: 1.0,
             composite_filter: 10.0,
-            physical_margin: 1e-6,
+            physical_margin: 1e-9,
             mass_matrix_margin: 1e-3,
+            sigma: 0.0,
+            dead_zone: 0.0,
         }
     }
 }
@@ -167,6 +175,18 @@ pub fn modifications<M: Manipulator<N, P>, const N: usize, const P: usize>(
         limit: *limit,
         hold_adaptation: true,
     });
+    if tuning.sigma > 0.0 {
+        mods.leakage = Some(Leakage {
+            sigma: tuning.sigma,
+            center: model.nominal(),
+            threshold: 0.0,
+        });
+    }
+    if tuning.dead_zone > 0.0 {
+        mods.dead_zone = Some(DeadZone {
+            width: tuning.dead_zone,
+        });
+    }
     mods
 }
 
@@ -250,15 +270,15 @@ where
             if DiscreteFilter::sampled_loop(&gains, h).is_some() {
                 Box::new(ct.sampled(h).ok_or("invalid sample period")?)
             } else {
-                // Workaround (see notes): the sampled-loop filter is refused for some stable
-                // loops; with a joint trajectory computed torque does not use it.
+                // `DiscreteFilter::sampled_loop` refuses some stable loops (6–7 joints at 1 kHz);
+                // with a joint trajectory computed torque does not need the filter.
                 Box::new(WithPeriod { inner: ct, h })
             }
         }
         Law::Nam | Law::NamRobust => {
             let cfg = nam_config(law, &model, tuning, lambda0, torque_limit)?;
-            // The exact sampled-loop discretization is refused for some stable loops (see
-            // notes); the held-input one is the fallback.
+            // The exact sampled-loop discretization is refused for some stable loops (6–7
+            // joints at 1 kHz); the held-input one is the fallback.
             let discretization = if DiscreteFilter::sampled_loop(&cfg.gains, h).is_some() {
                 Discretization::SampledLoop
             } else {

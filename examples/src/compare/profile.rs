@@ -100,18 +100,38 @@ pub fn home_inertia<M: Manipulator<N, P>, const N: usize, const P: usize>(
     model.mass_matrix(&home::<M, N, P>(), &model.nominal())
 }
 
-/// Per-parameter scale for adaptation gains: |λ_nominal,i|, floored at 1 % of the mean
-/// magnitude (so zero nominal entries still adapt).
+/// Per-parameter scale for adaptation gains: |λ_nominal,i|, floored so that small or zero
+/// nominal entries still adapt: a standard body's first moments at m·L and inertias at m·L²
+/// (L = 0.2 m, m its nominal mass), any other entry at 1 % of the mean magnitude.
 pub fn parameter_scale<M: Manipulator<N, P>, const N: usize, const P: usize>(
     model: &M,
 ) -> Vector<P> {
+    const LENGTH: f64 = 0.2;
     let nominal = model.nominal();
     let mean = nominal.iter().map(|x| x.abs()).sum::<f64>() / P.max(1) as f64;
-    nominal.map(|x| x.abs().max(0.01 * mean).max(1e-6))
+    let body_mass = |body: &str| {
+        M::PARAM_NAMES
+            .iter()
+            .position(|n| n.rsplit_once('.') == Some((body, "m")))
+            .map(|i| nominal[i].abs())
+    };
+    Vector::<P>::from_fn(|i, _| {
+        let generic = nominal[i].abs().max(0.01 * mean).max(1e-6);
+        let Some((body, field)) = M::PARAM_NAMES[i].rsplit_once('.') else {
+            return generic;
+        };
+        match (field, body_mass(body)) {
+            ("mcx" | "mcy" | "mcz", Some(m)) => generic.max(m * LENGTH),
+            ("Ixx" | "Ixy" | "Iyy" | "Ixz" | "Iyz" | "Izz", Some(m)) => {
+                generic.max(m * LENGTH * LENGTH)
+            }
+            _ => generic,
+        }
+    })
 }
 
 /// Mean squared norm of each regressor column, cᵢ = mean‖Yᵢ(q, q̇, q̈)‖², over 100 samples of
-/// the comparison's exciting trajectory (inverse-dynamics regressor, λ-free).
+/// the comparison's exciting trajectory (the λ-free inverse-dynamics regressor).
 pub fn regressor_energy<M: Manipulator<N, P>, const N: usize, const P: usize>(
     model: &M,
 ) -> Vector<P> {
@@ -128,9 +148,10 @@ pub fn regressor_energy<M: Manipulator<N, P>, const N: usize, const P: usize>(
     energy
 }
 
-/// Adaptation gains Γᵢ = γ·ω·λ_max(D(q_home))·(N/P)/(cᵢ + 10⁻³ max c): each parameter moves its
-/// share of the torque at the same rate (γ dimensionless); parameters the motion does not reveal
-/// (cᵢ ≈ 0) get the floor instead of an unbounded gain.
+/// Adaptation gains Γᵢ = γ·ω·λ_max(D(q_home))·(N/P)/(cᵢ + 10⁻³ max c) with c from
+/// [`regressor_energy`]: every parameter moves its share of the torque at a similar rate (γ is
+/// dimensionless), shared among the P/N estimates that act on each joint; parameters the motion
+/// hardly reveals (cᵢ ≈ 0) get the floor instead of an unbounded gain.
 pub fn adaptation_gains<M: Manipulator<N, P>, const N: usize, const P: usize>(
     model: &M,
     gamma: f64,
@@ -138,11 +159,7 @@ pub fn adaptation_gains<M: Manipulator<N, P>, const N: usize, const P: usize>(
 ) -> Vector<P> {
     let energy = regressor_energy(model);
     let floor = 1e-3 * energy.max().max(1e-12);
-    let (largest, _) = {
-        let d = home_inertia(model);
-        let (values, vectors) = dynreg::control::robust::jacobi_eigen(&d);
-        (values.max(), vectors)
-    };
+    let (values, _) = dynreg::control::robust::jacobi_eigen(&home_inertia(model));
     let ratio = (N as f64 / P as f64).min(1.0);
-    energy.map(|c| gamma * omega * largest * ratio / (c + floor))
+    energy.map(|c| gamma * omega * values.max() * ratio / (c + floor))
 }

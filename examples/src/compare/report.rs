@@ -88,7 +88,7 @@ pub fn table_rows<const N: usize, const P: usize>(rows: &[Row<N, P>]) -> String 
 
 /// Step times as a markdown table.
 pub fn step_time_table(robot: &str, times: &[(Law, Option<f64>)]) -> String {
-    let mut s = format!("| robot | law | controller step (µs) |\n|---|---|---|\n");
+    let mut s = String::from("| robot | law | controller step (µs) |\n|---|---|---|\n");
     for (law, t) in times {
         let _ = writeln!(
             s,

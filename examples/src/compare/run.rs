@@ -261,7 +261,7 @@ where
         if k == samples {
             break;
         }
-        if !(qd.amax() < RUNAWAY_SPEED) {
+        if qd.iter().any(|x| !x.is_finite()) || qd.amax() >= RUNAWAY_SPEED {
             step_times.sort_by(f64::total_cmp);
             return Ok(Trace {
                 samples: trace,

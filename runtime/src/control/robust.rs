@@ -167,7 +167,9 @@ impl<const P: usize> PhysicalSet<P> {
 
     /// Whether every constraint holds at λ.
     pub fn contains(&self, lambda: &Vector<P>) -> bool {
-        self.constraints(lambda).iter().all(|c| c.value >= 0.0)
+        let mut inside = true;
+        self.for_each_constraint(lambda, |c| inside &= c.value >= 0.0);
+        inside
     }
 
     /// Calls `f` with each constraint (value φ and gradient ∇φ) at λ.
@@ -198,12 +200,6 @@ impl<const P: usize> PhysicalSet<P> {
                 gradient,
             });
         }
-    }
-
-    fn constraints(&self, lambda: &Vector<P>) -> ConstraintList<P> {
-        let mut list = ConstraintList::new();
-        self.for_each_constraint(lambda, |c| list.push(c));
-        list
     }
 
     /// A nearby point of the set: positivities clamped, pseudo-inertias with eigenvalues clipped
@@ -316,7 +312,9 @@ fn project_pseudo_inertia(pi: &[f64; 10], margin: f64) -> [f64; 10] {
     if values.iter().all(|&x| x >= margin) {
         return *pi;
     }
-    let clipped = Matrix::<4, 4>::from_diagonal(&values.map(|x| x.max(margin)));
+    // A little inside the margin, so that the re-check (its own round-off) accepts the result.
+    let target = margin + 1e-10 * (1.0 + values.amax());
+    let clipped = Matrix::<4, 4>::from_diagonal(&values.map(|x| x.max(target)));
     let projected = vectors * clipped * vectors.transpose();
     let out = from_pseudo_inertia(&projected);
     if out.iter().all(|x| x.is_finite()) {
@@ -340,7 +338,8 @@ pub fn jacobi_eigen<const N: usize>(m: &Matrix<N, N>) -> (Vector<N>, Matrix<N, N
                 off += a[(p, q)] * a[(p, q)];
             }
         }
-        if off.is_nan() || off <= 1e-30 * scale {
+        // Relative 1e-12 in norm: round-off keeps the off-diagonal part from shrinking further.
+        if off.is_nan() || off <= 1e-24 * scale {
             break;
         }
         for p in 0..N {
@@ -398,36 +397,6 @@ pub fn min_eigen<const N: usize>(m: &Matrix<N, N>) -> (f64, Vector<N>) {
 struct Constraint<const P: usize> {
     value: f64,
     gradient: Vector<P>,
-}
-
-/// Constraints of one evaluation, on the stack: at most one per parameter plus D̂.
-struct ConstraintList<const P: usize> {
-    items: [Option<Constraint<P>>; P],
-    extra: Option<Constraint<P>>,
-    len: usize,
-}
-
-impl<const P: usize> ConstraintList<P> {
-    fn new() -> Self {
-        Self {
-            items: [None; P],
-            extra: None,
-            len: 0,
-        }
-    }
-
-    fn push(&mut self, c: Constraint<P>) {
-        if self.len < P {
-            self.items[self.len] = Some(c);
-            self.len += 1;
-        } else {
-            self.extra = Some(c);
-        }
-    }
-
-    fn iter(&self) -> impl Iterator<Item = &Constraint<P>> {
-        self.items.iter().flatten().chain(self.extra.iter())
-    }
 }
 
 /// σ-modification (leakage): dλ̂/dt gets −σ_eff (λ̂ − center). With `threshold` = 0, σ_eff = σ
@@ -690,6 +659,9 @@ impl<const N: usize, const P: usize> Modifications<N, P> {
         if self.bounds.is_none() && self.physical.is_none() && self.mass_matrix_margin.is_none() {
             return *candidate;
         }
+        if self.is_feasible(model, q, candidate) {
+            return *candidate;
+        }
         let mut c = *candidate;
         for _ in 0..3 {
             if let Some(b) = &self.bounds {
@@ -711,7 +683,7 @@ impl<const N: usize, const P: usize> Modifications<N, P> {
         }
         // Largest step along previous → c that stays feasible (the set is convex).
         let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
-        for _ in 0..40 {
+        for _ in 0..30 {
             let mid = 0.5 * (lo + hi);
             if self.is_feasible(model, q, &(previous + (c - previous) * mid)) {
                 lo = mid;
