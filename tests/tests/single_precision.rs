@@ -30,7 +30,9 @@ macro_rules! f32_matches_f64 {
             let errors = [
                 relative_error(
                     robot.inverse_dynamics(&q, &qd, &qd, &lambda).as_slice(),
-                    robot.inverse_dynamics_f32(&q32, &qd32, &qd32, &l32).as_slice(),
+                    robot
+                        .inverse_dynamics_f32(&q32, &qd32, &qd32, &l32)
+                        .as_slice(),
                 ),
                 relative_error(
                     robot.mass_matrix(&q, &lambda).as_slice(),
@@ -47,7 +49,11 @@ macro_rules! f32_matches_f64 {
             ];
             worst = errors.iter().fold(worst, |m, e| m.max(*e));
         }
-        assert!(worst < 2e-5, "{}: worst relative error {worst:e}", stringify!($module));
+        assert!(
+            worst < 2e-5,
+            "{}: worst relative error {worst:e}",
+            stringify!($module)
+        );
     }};
 }
 
