@@ -4,9 +4,8 @@
 use super::profile;
 use dynreg::control::composite::{Composite, CompositeConfig, Estimator};
 use dynreg::control::computed_torque::ComputedTorque;
-use dynreg::control::filters::DiscreteFilter;
 use dynreg::control::gains::Gains;
-use dynreg::control::nam::{DiscreteUpdate, Discretization, Nam, NamConfig};
+use dynreg::control::nam::{DiscreteUpdate, Nam, NamConfig};
 use dynreg::control::reference::Reference;
 use dynreg::control::robust::{DeadZone, Leakage, Modifications, Saturation, min_eigen};
 use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig};
@@ -267,27 +266,17 @@ where
         Law::ComputedTorque => {
             let gains = feedback_gains(tuning)?;
             let ct = ComputedTorque::new(model, reference, gains, *lambda0);
-            if DiscreteFilter::sampled_loop(&gains, h).is_some() {
-                Box::new(ct.sampled(h).ok_or("invalid sample period")?)
-            } else {
-                // `DiscreteFilter::sampled_loop` refuses some stable loops (6–7 joints at 1 kHz);
-                // with a joint trajectory computed torque does not need the filter.
-                Box::new(WithPeriod { inner: ct, h })
-            }
+            Box::new(
+                ct.sampled(h)
+                    .ok_or("the sampled feedback loop is unstable at this period")?,
+            )
         }
         Law::Nam | Law::NamRobust => {
             let cfg = nam_config(law, &model, tuning, lambda0, torque_limit)?;
-            // The exact sampled-loop discretization is refused for some stable loops (6–7
-            // joints at 1 kHz); the held-input one is the fallback.
-            let discretization = if DiscreteFilter::sampled_loop(&cfg.gains, h).is_some() {
-                Discretization::SampledLoop
-            } else {
-                Discretization::HeldInput
-            };
             Box::new(
                 Nam::new(model, reference, cfg)
                     .map_err(|e| e.to_string())?
-                    .sampled_with(h, DiscreteUpdate::Implicit, discretization)
+                    .sampled(h, DiscreteUpdate::Implicit)
                     .map_err(|e| e.to_string())?,
             )
         }
@@ -345,32 +334,4 @@ where
             Box::new(Composite::new(model, reference, cfg).map_err(|e| e.to_string())?)
         }
     })
-}
-
-/// A sampled controller that does not keep its own period (computed torque without its
-/// reference filter), given one.
-struct WithPeriod<C> {
-    inner: C,
-    h: f64,
-}
-
-impl<C: SampledController<N, P>, const N: usize, const P: usize> SampledController<N, P>
-    for WithPeriod<C>
-{
-    fn period(&self) -> f64 {
-        self.h
-    }
-
-    fn reset(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>) {
-        self.inner.reset(t0, q0, qd0)
-    }
-
-    fn step(
-        &mut self,
-        t: f64,
-        q: &Vector<N>,
-        qd: &Vector<N>,
-    ) -> dynreg::control::ControlOutput<N, P> {
-        self.inner.step(t, q, qd)
-    }
 }
