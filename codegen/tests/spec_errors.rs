@@ -184,7 +184,12 @@ fn non_polynomial_terms_name_the_term() {
         &spec(
             "[[symbol]]\nname = \"t\"\nnominal = 0.1\n[[bind]]\njoint = \"joint2\"\nfield = \"origin.pitch\"\nvalue = \"t\"\n",
         ),
-        &["joint \"joint2\" field \"origin.pitch\"", "not polynomial"],
+        &[
+            "joint \"joint2\" field \"origin.pitch\"",
+            "not polynomial",
+            "declare its sine and cosine",
+            "`sin = ...` and `cos = ...`",
+        ],
     );
     error(
         "division_by_symbol",
@@ -238,11 +243,14 @@ fn bad_expressions_are_errors() {
         &["sin² + cos²"],
     );
     error(
-        "joint_sin_cos",
+        "fixed_joint_sin_cos",
         &spec(
-            "[[symbol]]\nname = \"s\"\nnominal = 0.0\n[[symbol]]\nname = \"c\"\nnominal = 1.0\n[[bind]]\njoint = \"joint2\"\nfield = \"origin.yaw\"\nsin = \"s\"\ncos = \"c\"\n",
+            "[[symbol]]\nname = \"s\"\nnominal = 0.0\n[[symbol]]\nname = \"c\"\nnominal = 1.0\n[[bind]]\njoint = \"tip_joint\"\nfield = \"origin.yaw\"\nsin = \"s\"\ncos = \"c\"\n",
         ),
-        &["joint's origin rotation must be numeric"],
+        &[
+            "joint \"tip_joint\" field \"origin.yaw\"",
+            "origin angles of a fixed joint must be numeric",
+        ],
     );
     error(
         "symbol_not_identifier",
@@ -445,6 +453,34 @@ fn angles_declared_through_sine_and_cosine() {
 
     // The derivation is polynomial in (s, c, sp, cp, sy, cy) and agrees with the numeric model.
     assert_derived_matches_oracle(&spec, &model, &values);
+}
+
+/// joint2's origin rolled by θ, declared through s = sin θ and c = cos θ: the spec at
+/// (sin θ, cos θ) is the URDF with the roll written as θ, and the derived dynamics agree with it.
+#[test]
+fn a_joint_origin_angle_declared_through_sine_and_cosine() {
+    let text = spec(
+        "[[symbol]]\nname = \"s\"\nnominal = 0.0\n[[symbol]]\nname = \"c\"\nnominal = 1.0\n\
+         [[bind]]\njoint = \"joint2\"\nfield = \"origin.roll\"\nsin = \"s\"\ncos = \"c\"\n",
+    );
+    let (spec, model) = load("joint_sin_cos", &text).expect("the spec is valid");
+    let theta = 0.6f64;
+    let values = [theta.sin(), theta.cos()];
+    let (applied, _) = spec.apply(&model, &values).expect("applies");
+    let joint2 = model
+        .joints
+        .iter()
+        .position(|j| j.name == "joint2")
+        .expect("joint2");
+    let mut written = model.clone();
+    written.joints[joint2].origin.rpy[0] = theta;
+    same_mass_matrices(&applied, &written);
+    // The roll matters: the URDF's own (zero) roll gives other matrices.
+    let r0 = Robot::new(&model, [0.0, -9.81, 0.0]).expect("robot");
+    let r1 = Robot::new(&written, [0.0, -9.81, 0.0]).expect("robot");
+    assert!((r0.mass_matrix(&[0.3, 0.4]) - r1.mass_matrix(&[0.3, 0.4])).amax() > 1e-3);
+    assert_derived_matches_oracle(&spec, &model, &values);
+    assert_derived_matches_oracle(&spec, &model, &[0.0, 1.0]);
 }
 
 /// Geometry bound to a polynomial, friction nominals from the URDF's `<dynamics>`, and a payload

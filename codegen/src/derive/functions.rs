@@ -221,7 +221,24 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
             },
             friction_only,
         );
-        let grav = rnea::gravity_torques(&mut a, &sm, &place);
+        // A polynomial joint rotation meets its transpose in the gathering recursion, and R·Rᵀ
+        // is the identity only modulo sin² + cos² = 1; the Newton–Euler form keeps the gravity
+        // regressor the exact gravity part of the full one.
+        let grav = if sm.dofs.iter().any(|d| d.r_poly.is_some()) {
+            rnea::rnea(
+                &mut a,
+                &sm,
+                &place,
+                &State {
+                    qd: None,
+                    qdd: None,
+                    gravity: true,
+                },
+                JointTerms::NONE,
+            )
+        } else {
+            rnea::gravity_torques(&mut a, &sm, &place)
+        };
         let d = symmetric(&rnea::crba(&mut a, &sm, &place));
         let friction: Vec<Poly> = (0..n)
             .map(|i| {

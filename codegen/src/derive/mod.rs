@@ -12,7 +12,9 @@ mod tests;
 
 use crate::expr::{Graph, NumPoly, Poly};
 use crate::model::{JointKind, Model};
-use crate::spec::{Error, InertialPoly, LinkInertia, Spec, rpy_matrix};
+use crate::spec::{
+    Angle, Error, InertialPoly, JointValues, LinkInertia, Spec, rpy_matrix, rpy_poly,
+};
 
 pub type M3 = [[f64; 3]; 3];
 const IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
@@ -36,8 +38,10 @@ pub struct Dof {
     pub axis: [f64; 3],
     /// Parent body; `None` for the base.
     pub parent: Option<usize>,
-    /// Joint frame at q = 0 in the parent body frame.
+    /// Joint frame at q = 0 in the parent body frame (at the nominal angles).
     pub r: M3,
+    /// The same rotation as polynomials when an origin angle is bound to symbols.
+    pub r_poly: Option<[[Poly; 3]; 3]>,
     pub p: [Poly; 3],
     pub viscous: Poly,
     pub coulomb: Poly,
@@ -226,19 +230,44 @@ fn transform_standard(g: &mut Graph, s: &[Poly; 10], r: &M3, p: &[Poly; 3]) -> [
 /// about this much, relative, far below the 1e-9 agreement required with the oracle.
 const SNAP: f64 = 1e-10;
 
+fn snap(x: f64) -> f64 {
+    if x.abs() < SNAP {
+        0.0
+    } else if (x.abs() - 1.0).abs() < SNAP {
+        x.signum()
+    } else {
+        x
+    }
+}
+
 /// The URDF rpy rotation with the rounding of quarter turns removed.
 fn exact_rpy(rpy: [f64; 3]) -> M3 {
-    rpy_matrix(rpy).map(|row| {
-        row.map(|x| {
-            if x.abs() < SNAP {
-                0.0
-            } else if (x.abs() - 1.0).abs() < SNAP {
-                x.signum()
-            } else {
-                x
-            }
+    rpy_matrix(rpy).map(|row| row.map(snap))
+}
+
+/// `prefix`·Rz·Ry·Rx as polynomials when a joint origin angle is bound through its sine and
+/// cosine (the numeric angles snapped like `exact_rpy`); `None` when every angle is numeric.
+fn symbolic_rotation(g: &mut Graph, prefix: &M3, values: &JointValues) -> Option<[[Poly; 3]; 3]> {
+    if values.rpy_sin_cos.iter().all(Option::is_none) {
+        return None;
+    }
+    let angles: [Angle; 3] = std::array::from_fn(|k| match &values.rpy_sin_cos[k] {
+        Some((s, c)) => Angle::SinCos(s.clone(), c.clone()),
+        None => {
+            let (s, c) = values.rpy[k].sin_cos();
+            Angle::SinCos(NumPoly::constant(snap(s)), NumPoly::constant(snap(c)))
+        }
+    });
+    let local = rpy_poly(&angles);
+    Some(std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            (0..3)
+                .fold(NumPoly::default(), |acc, k| {
+                    acc.add(&local[k][j].scale(prefix[i][k]))
+                })
+                .to_poly(g)
         })
-    })
+    }))
 }
 
 fn origin_frame(g: &mut Graph, xyz: &[NumPoly; 3], rpy: [f64; 3]) -> (M3, [Poly; 3]) {
@@ -273,17 +302,26 @@ impl SymModel {
             let (r, p) = origin_frame(g, &values.xyz, values.rpy);
             let at_joint = compose(g, &parent, &r, &p);
             match joint.dof {
+                None if values.rpy_sin_cos.iter().any(Option::is_some) => {
+                    return Err(Error::new(format!(
+                        "{}: fixed joint {:?}: its origin angles must be numeric",
+                        model.source, joint.name
+                    )));
+                }
                 None => frames[joint.child] = Some(at_joint),
                 Some(d) => {
-                    let relative = if at_joint.body.is_none() && spec.base != 0 {
+                    // `prefix` rotates the joint's own origin rotation into the parent body.
+                    let (relative, prefix) = if at_joint.body.is_none() && spec.base != 0 {
                         let base = frames[spec.base]
                             .clone()
                             .ok_or_else(|| Error::new("base link is not reached from the root"))?;
                         let inv = inverse(g, &base);
-                        compose(g, &inv, &at_joint.r, &at_joint.p)
+                        let prefix = mat_mul(&inv.r, &parent.r);
+                        (compose(g, &inv, &at_joint.r, &at_joint.p), prefix)
                     } else {
-                        at_joint
+                        (at_joint, parent.r)
                     };
+                    let r_poly = symbolic_rotation(g, &prefix, values);
                     let axis = joint.axis;
                     dofs[d] = Some(Dof {
                         name: joint.name.clone(),
@@ -291,6 +329,7 @@ impl SymModel {
                         axis,
                         parent: relative.body,
                         r: relative.r,
+                        r_poly,
                         p: relative.p,
                         viscous: num(g, &values.viscous),
                         coulomb: num(g, &values.coulomb),
@@ -322,7 +361,7 @@ impl SymModel {
             .collect::<Result<_, _>>()?;
         // Only the joint placements enter the recursions as kinematics; symbols elsewhere (body
         // inertia, the tip) keep the dynamics linear in the entries of λ.
-        let symbolic_geometry = dofs.iter().any(|d| has_symbol(&d.p));
+        let symbolic_geometry = dofs.iter().any(|d| has_symbol(&d.p) || d.r_poly.is_some());
 
         let zero10 = || std::array::from_fn::<Poly, 10, _>(|_| Poly::zero());
         let mut bodies: Vec<[Poly; 10]> = (0..dofs.len()).map(|_| zero10()).collect();

@@ -94,7 +94,7 @@ pub struct Placement<S> {
     pub r: R3<S>,
     pub p: V3<S>,
     /// The same pose as two stages, parent ← joint frame at q = 0 ← body: the fixed origin
-    /// (numeric rotation, often a signed permutation) and the joint motion (a rotation about
+    /// (a numeric rotation, often a signed permutation, unless an origin angle is a symbol) and the joint motion (a rotation about
     /// the axis, or a shift along it). Transforming in stages keeps each one sparse.
     pub fixed: Pose<S>,
     pub motion: Pose<S>,
@@ -106,7 +106,10 @@ pub fn placements<A: Alg>(a: &mut A, m: &SymModel) -> Vec<Placement<A::S>> {
         .iter()
         .enumerate()
         .map(|(i, dof)| {
-            let fixed = numeric(a, &dof.r);
+            let fixed = match &dof.r_poly {
+                Some(r) => std::array::from_fn(|i| std::array::from_fn(|j| a.lift(&r[i][j]))),
+                None => numeric(a, &dof.r),
+            };
             let p_fixed: V3<A::S> = std::array::from_fn(|k| a.lift(&dof.p[k]));
             let u = dof.axis;
             if dof.prismatic {

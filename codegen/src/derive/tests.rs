@@ -52,14 +52,43 @@ fn matvec(m: &[f64], rows: usize, v: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// A joint origin angle whose sine and cosine are the named symbols.
+struct AngleSymbols {
+    joint: &'static str,
+    /// 0, 1, 2 for roll, pitch, yaw.
+    axis: usize,
+    sin: &'static str,
+    cos: &'static str,
+}
+
 fn check_robot(path: &std::path::Path) {
+    check_robot_with_angles(path, &[]);
+}
+
+/// Checks every generated function against the oracle at the nominal symbols and at three
+/// perturbed sets. A (sin, cos) pair of `angles` is perturbed as an angle, so that it stays on
+/// the unit circle, and the oracle gets that angle written into the URDF joint's origin.
+fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
     let (spec, model) = Spec::load(path).unwrap_or_else(|e| panic!("{e}"));
     let derived: Derived = derive(&model, &spec).unwrap_or_else(|e| panic!("{e}"));
     let n = derived.n();
     let p = derived.p();
+    let symbol_index = |name: &str| {
+        spec.symbols
+            .iter()
+            .position(|s| s.name == name)
+            .unwrap_or_else(|| panic!("{}: no symbol {name:?}", path.display()))
+    };
+    let joint_index = |name: &str| {
+        model
+            .joints
+            .iter()
+            .position(|j| j.name == name)
+            .unwrap_or_else(|| panic!("{}: no joint {name:?}", path.display()))
+    };
     let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
     for trial in 0..4 {
-        let symbols: Vec<f64> = if trial == 0 {
+        let mut symbols: Vec<f64> = if trial == 0 {
             spec.nominal_symbols()
         } else {
             spec.symbols
@@ -67,6 +96,31 @@ fn check_robot(path: &std::path::Path) {
                 .map(|s| s.nominal * (1.0 + 0.2 * rng.next()))
                 .collect()
         };
+        // The URDF's angle, moved by up to 0.6 rad off nominal.
+        let angle_values: Vec<f64> = angles
+            .iter()
+            .map(|a| {
+                let nominal = model.joints[joint_index(a.joint)].origin.rpy[a.axis];
+                let theta = if trial == 0 {
+                    nominal
+                } else {
+                    nominal + 0.6 * rng.next()
+                };
+                let (si, ci) = (symbol_index(a.sin), symbol_index(a.cos));
+                if trial == 0 {
+                    assert!(
+                        (symbols[si] - theta.sin()).abs() < 1e-12
+                            && (symbols[ci] - theta.cos()).abs() < 1e-12,
+                        "{}: nominal {} and {} are not the URDF angle",
+                        path.display(),
+                        a.sin,
+                        a.cos
+                    );
+                }
+                (symbols[si], symbols[ci]) = theta.sin_cos();
+                theta
+            })
+            .collect();
         let lambda = derived
             .eval(
                 "lambda_from_symbols",
@@ -76,7 +130,16 @@ fn check_robot(path: &std::path::Path) {
                 },
             )
             .unwrap();
-        let (applied, extras) = spec.apply(&model, &symbols).unwrap();
+        let (mut applied, extras) = spec.apply(&model, &symbols).unwrap();
+        for (a, &theta) in angles.iter().zip(&angle_values) {
+            let rpy = &mut applied.joints[joint_index(a.joint)].origin.rpy[a.axis];
+            assert!(
+                (*rpy - theta).abs() < 1e-12,
+                "apply: {} {rpy} vs {theta}",
+                a.joint
+            );
+            *rpy = theta;
+        }
         let base_rot = {
             let r0 = Robot::new(&applied, [0.0; 3]).unwrap();
             r0.frame_pose(&vec![0.0; n], &model.links[spec.base].name)
@@ -222,6 +285,61 @@ fn every_robot_spec_matches_the_oracle() {
     }
 }
 
+fn tilted_spec() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/specs/tilted/robot.toml")
+}
+
+/// Joint origin angles declared through their sine and cosine (issue 3 §1): the elbow's pitch,
+/// below a tilted fixed joint, and the yaw of a joint whose roll is a quarter turn.
+#[test]
+fn uncertain_joint_origin_angles_match_the_oracle() {
+    check_robot_with_angles(
+        &tilted_spec(),
+        &[
+            AngleSymbols {
+                joint: "elbow",
+                axis: 1,
+                sin: "s_p",
+                cos: "c_p",
+            },
+            AngleSymbols {
+                joint: "tilt",
+                axis: 2,
+                sin: "s_y",
+                cos: "c_y",
+            },
+        ],
+    );
+    // The first joint's rotation relative to a base frame behind a tilted fixed joint.
+    check_robot_with_angles(
+        &tilted_spec().with_file_name("mounted.toml"),
+        &[
+            AngleSymbols {
+                joint: "j1",
+                axis: 1,
+                sin: "s1",
+                cos: "c1",
+            },
+            AngleSymbols {
+                joint: "j2",
+                axis: 1,
+                sin: "s2",
+                cos: "c2",
+            },
+        ],
+    );
+    // The angles reach the dynamics through λ, not only through nominal constants.
+    let (spec, model) = Spec::load(&tilted_spec()).unwrap_or_else(|e| panic!("{e}"));
+    let derived = derive(&model, &spec).unwrap_or_else(|e| panic!("{e}"));
+    assert!(!derived.direct);
+    for name in ["s_p", "c_p", "s_y", "c_y"] {
+        assert!(
+            derived.param_names.iter().any(|p| p.contains(name)),
+            "{name} is in no entry of λ"
+        );
+    }
+}
+
 fn spec_named(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("../robots/{name}/robot.toml"))
 }
@@ -246,8 +364,10 @@ fn at_nominal(path: &std::path::Path) -> (Derived, Vec<f64>) {
 /// exact derivative of the generated D along x (symbolic differentiation of its DAG).
 #[test]
 fn coriolis_matrix_is_the_christoffel_one() {
-    for name in ["planar2", "planar2_length", "ur5", "panda", "awkward"] {
-        let (mut derived, lambda) = at_nominal(&spec_named(name));
+    let named = ["planar2", "planar2_length", "ur5", "panda", "awkward"].map(spec_named);
+    for path in named.iter().chain([&tilted_spec()]) {
+        let name = path.display();
+        let (mut derived, lambda) = at_nominal(path);
         let n = derived.n();
         let mut rng = Rng(0x2545_F491_4F6C_DD1D);
         let q = rng.vec(n, 2.0);

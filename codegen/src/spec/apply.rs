@@ -136,6 +136,8 @@ pub(crate) fn nominal_body_standard(
 impl Spec {
     /// The numeric model at the given symbol values (in `symbols` order), payloads added as fixed
     /// child links named after the payload (joint `<payload>_joint`), and the per-joint extras.
+    /// A joint origin angle bound through its sine and cosine becomes atan2(sin, cos), the angle
+    /// the generated functions describe when the values are consistent (sin² + cos² = 1).
     pub fn apply(&self, model: &Model, symbols: &[f64]) -> Result<(Model, JointExtras), Error> {
         if symbols.len() != self.symbols.len() {
             return Err(Error::new(format!(
@@ -158,7 +160,10 @@ impl Spec {
         for (joint, values) in out.joints.iter_mut().zip(&self.joints) {
             joint.origin = Origin {
                 xyz: values.xyz.each_ref().map(|p| p.eval(symbols)),
-                rpy: values.rpy,
+                rpy: std::array::from_fn(|k| match &values.rpy_sin_cos[k] {
+                    Some((s, c)) => s.eval(symbols).atan2(c.eval(symbols)),
+                    None => values.rpy[k],
+                }),
             };
             joint.damping = values.viscous.eval(symbols);
             joint.friction = values.coulomb.eval(symbols);

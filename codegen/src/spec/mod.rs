@@ -12,7 +12,8 @@
 //! - An angle (`com.roll`, a payload's `origin.yaw`, …) enters through its sine and cosine, which
 //!   are not polynomial in the angle: a `[[bind]]` gives it either a numeric `value`, or `sin`
 //!   and `cos` polynomials in declared symbols; the rotation is then folded into the polynomial
-//!   COM and inertia (see `rotation`). Joint origin angles must be numeric.
+//!   COM and inertia (see `rotation`). A moving joint's origin angle bound that way makes its
+//!   fixed rotation polynomial (`JointValues::rpy_sin_cos`); a fixed joint's must be numeric.
 //! - At the nominal symbol values every value must be physical: finite, masses, friction and
 //!   armature not negative, inertias with non-negative principal moments that satisfy the
 //!   triangle inequality.
@@ -23,7 +24,7 @@ mod rotation;
 
 pub use apply::JointExtras;
 pub use parse_expr::parse_polynomial;
-pub use rotation::Angle;
+pub use rotation::{Angle, rpy_poly};
 
 use crate::expr::NumPoly;
 use crate::model::{JointKind, Model};
@@ -199,7 +200,10 @@ pub enum LinkInertia {
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointValues {
     pub xyz: [NumPoly; 3],
+    /// Roll, pitch, yaw; for an angle bound through its sine and cosine, its nominal value.
     pub rpy: [f64; 3],
+    /// (sin, cos) of each origin angle bound to symbols; `None` for a numeric one.
+    pub rpy_sin_cos: [Option<(NumPoly, NumPoly)>; 3],
     pub viscous: NumPoly,
     pub coulomb: NumPoly,
     pub armature: NumPoly,
@@ -503,6 +507,7 @@ fn resolve(
         .map(|j| JointValues {
             xyz: constant3(j.origin.xyz),
             rpy: j.origin.rpy,
+            rpy_sin_cos: [None, None, None],
             viscous: NumPoly::constant(if j.kind.is_moving() { j.damping } else { 0.0 }),
             coulomb: NumPoly::constant(if j.kind.is_moving() { j.friction } else { 0.0 }),
             armature: NumPoly::constant(0.0),
@@ -838,17 +843,21 @@ fn resolve(
             }
             "joint" => {
                 let ji = r.joint_index(&target, &context)?;
-                if angle("origin.").is_some() {
+                if let Some(a) = angle("origin.") {
                     match angle_value(&value)? {
-                        Angle::Numeric(x) => {
-                            joints[ji].rpy[angle("origin.").unwrap_or(0)] = x;
-                        }
-                        Angle::SinCos(..) => {
+                        Angle::Numeric(x) => joints[ji].rpy[a] = x,
+                        Angle::SinCos(..) if model.joints[ji].kind == JointKind::Fixed => {
                             return Err(r.err(format!(
-                                "{context}: a joint's origin rotation must be numeric (the generated \
-                                 kinematics keep joint rotations numeric); uncertain angles are \
-                                 supported for inertial (com.roll/pitch/yaw) and payload frames"
+                                "{context}: the origin angles of a fixed joint must be numeric \
+                                 (links joined by it are merged into one body with a numeric \
+                                 rotation); uncertain angles are supported on a moving joint's \
+                                 origin, inertial (com.roll/pitch/yaw) and payload frames"
                             )));
+                        }
+                        Angle::SinCos(s, c) => {
+                            let jv = &mut joints[ji];
+                            jv.rpy[a] = s.eval(&nominal).atan2(c.eval(&nominal));
+                            jv.rpy_sin_cos[a] = Some((s, c));
                         }
                     }
                 } else if let Some(k) = ORIGIN_FIELDS.iter().position(|f| *f == field) {
