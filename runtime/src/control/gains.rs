@@ -1,10 +1,11 @@
 //! The state-feedback gain K = [K1 K2] of u = K1 q + K2 q̇ + v, checked Hurwitz at construction.
 //!
-//! How the check works: the characteristic polynomial det(sI − Acl) of Acl = [[0, I], [K1, K2]]
-//! (which equals det(s²I − K2 s − K1)) is formed by the Faddeev–LeVerrier recursion on the 2×2
-//! block form, and its roots are tested by the Routh–Hurwitz criterion. Both are finite
-//! algorithms (no iteration to convergence, no eigenvalue solver, no allocation), so the test
-//! works without `std`. Up to [`MAX_DOF`](crate::linalg::MAX_DOF) joints.
+//! How the check works: Acl = [[0, I], [K1, K2]] is Hurwitz exactly when e^{Acl t} is Schur
+//! stable for some t > 0. With t = 1/‖Acl‖∞ the exponential is accurate (a scaled Taylor series)
+//! and an eigenvalue with Re λ = −ε‖Acl‖ becomes one of modulus e^{−ε}, which repeated squaring
+//! ([`linalg::is_schur_stable`]) drives to zero. No eigenvalue solver, no allocation, no limit on
+//! the number of joints, and no characteristic polynomial: its coefficients span ω^{2N} (1e14
+//! for 7 joints at ω = 10 rad/s), where a Routh–Hurwitz test loses its accuracy.
 
 use crate::linalg::{self, Block2};
 use crate::manipulator::Matrix;
@@ -16,8 +17,6 @@ pub enum GainError {
     NonFinite,
     /// A row-major K slice did not hold N·2N entries.
     WrongLength,
-    /// More joints than [`MAX_DOF`](crate::linalg::MAX_DOF).
-    TooManyJoints,
     /// A + BK has an eigenvalue with real part ≥ 0.
     NotHurwitz,
 }
@@ -27,7 +26,6 @@ impl core::fmt::Display for GainError {
         f.write_str(match self {
             GainError::NonFinite => "gain entry is not finite",
             GainError::WrongLength => "K must have N rows of 2N entries",
-            GainError::TooManyJoints => "too many joints for the Hurwitz check",
             GainError::NotHurwitz => "A + BK is not Hurwitz",
         })
     }
@@ -47,9 +45,14 @@ impl<const N: usize> Gains<N> {
             return Err(GainError::NonFinite);
         }
         let gains = Self { k1, k2 };
-        let poly = linalg::characteristic_polynomial(&gains.closed_loop())
-            .ok_or(GainError::TooManyJoints)?;
-        if linalg::is_hurwitz_polynomial(&poly, 2 * N) {
+        let closed_loop = gains.closed_loop();
+        let scale = closed_loop.norm_inf();
+        if !(scale.is_finite() && scale > 0.0) {
+            // Acl = [[0, I], [0, 0]] has norm 1, so this is only reached for non-finite sums.
+            return Err(GainError::NonFinite);
+        }
+        let (exponential, _) = linalg::exp_and_integral(&closed_loop, 1.0 / scale);
+        if linalg::is_schur_stable(&exponential) {
             Ok(gains)
         } else {
             Err(GainError::NotHurwitz)
@@ -144,6 +147,24 @@ mod tests {
             Err(GainError::WrongLength)
         );
         assert!(Gains::<2>::decoupled(3.0, 0.7).is_ok());
+    }
+
+    /// Seven stiff joints: the characteristic polynomial's coefficients reach ω^14 = 1e14 here,
+    /// which a Routh–Hurwitz test could not resolve; the exponential test must.
+    #[test]
+    fn seven_stiff_joints_are_decided_correctly() {
+        for (omega, zeta) in [(10.0, 1.0), (50.0, 0.7), (0.1, 0.05)] {
+            assert!(
+                Gains::<7>::decoupled(omega, zeta).is_ok(),
+                "ω = {omega}, ζ = {zeta}"
+            );
+        }
+        let mut k2 = Matrix::<7, 7>::identity() * -20.0;
+        k2[(6, 6)] = 0.5; // one joint with negative damping
+        assert_eq!(
+            Gains::new(Matrix::<7, 7>::identity() * -100.0, k2),
+            Err(GainError::NotHurwitz)
+        );
     }
 
     #[test]
