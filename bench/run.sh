@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The benchmark: bench/run.sh [ROBOT...]   (default: planar2 ur5 panda). See bench/README.md.
 #   BENCH_RUNS=3      whole-harness repetitions; the table shows medians over them
-#   BENCH_REPS=51     repetitions inside one C++ run (median taken)
+#   BENCH_REPS=301    repetitions inside one C++ run (median taken)
+#   BENCH_REP_MS=0.1  length of one repetition; short, so that few are preempted on a shared machine
 #   BENCH_SKIP_RUST=1 only the Pinocchio and SymPy-C columns
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,6 +10,7 @@ ROOT=$(pwd)
 ROBOTS=("$@")
 [ ${#ROBOTS[@]} -gt 0 ] || ROBOTS=(planar2 ur5 panda)
 RUNS=${BENCH_RUNS:-3}
+export BENCH_REPS=${BENCH_REPS:-301} BENCH_REP_MS=${BENCH_REP_MS:-0.1}
 PY=${PYTHON:-python3}
 OUT=bench/out
 mkdir -p "$OUT"
@@ -18,7 +20,7 @@ PREFIX=$("$PY" -c 'import cmeel, pathlib; print(pathlib.Path(cmeel.__file__).res
 CFLAGS=(-O3 -march=native -DNDEBUG)
 # Pinocchio's algorithms are compiled here from its headers (no PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION),
 # so they get the same -O3 -march=native as the other columns.
-CXXFLAGS=("${CFLAGS[@]}" -std=c++17 -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30
+CXXFLAGS=("${CFLAGS[@]}" -std=c++17 -Wno-deprecated-declarations -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30
   -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS -DBOOST_FUSION_INVOKE_MAX_ARITY=12
   -I"$PREFIX/include" -I"$PREFIX/include/eigen3")
 
@@ -48,7 +50,7 @@ if [ -z "${BENCH_SKIP_RUST:-}" ]; then
   export RUSTFLAGS="${RUSTFLAGS:-} -C target-cpu=native"
   export CRITERION_HOME="$ROOT/$OUT/criterion"
   RUST_OK=1
-  cargo bench -p dynreg-bench --bench dynamics --no-run || RUST_OK=
+  cargo bench -p dynreg-bench --benches --no-run || RUST_OK=
 fi
 
 rm -f "$OUT"/cpp.*.txt "$OUT"/dynreg.*.txt "$OUT"/dynreg.log.*
@@ -59,6 +61,9 @@ for run in $(seq 1 "$RUNS"); do
   if [ -n "${RUST_OK:-}" ]; then
     echo "== run $run/$RUNS: dynreg"
     cargo bench -q -p dynreg-bench --bench dynamics -- "$FILTER" > "$OUT/dynreg.log.$run" 2>&1 || echo "cargo bench failed, see $OUT/dynreg.log.$run"
+    if [[ " ${ROBOTS[*]} " == *" panda "* ]]; then
+      cargo bench -q -p dynreg-bench --bench controller >> "$OUT/dynreg.log.$run" 2>&1 || echo "controller bench failed, see $OUT/dynreg.log.$run"
+    fi
     "$PY" bench/table.py collect "$run"
   fi
 done

@@ -11,6 +11,8 @@ bench/states/NAME.txt (committed, read by every column of the benchmark):
     params p_1 ... p_10N              Pinocchio's standard parameters, our body order
     k K
     state q_1..q_N qd_1..qd_N qdd_1..qdd_N tau_1..tau_N     (K lines; tau from pin.rnea)
+    ref M_11..M_NN g_1..g_N c_1..c_N qdd_1..qdd_N    (after each state: Pinocchio's crba (row-major),
+                                                      gravity, Coriolis vector and aba(q, q̇, τ))
 bench/out/NAME.pin.txt: the Pinocchio model (gravity set) in Pinocchio's text serialization, so
 the C++ harness needs no URDF parser.
 """
@@ -74,8 +76,18 @@ def write(name):
         q, v, a = sample(rng, joints)
         vp, ap = np.zeros(n), np.zeros(n)
         vp[perm], ap[perm] = v, a
-        tau = pin.rnea(model, data, to_pin_q(model, joints, jids, q), vp, ap)[perm]
+        pq = to_pin_q(model, joints, jids, q)
+        tau = pin.rnea(model, data, pq, vp, ap)[perm]
         lines.append("state " + fmt(np.concatenate([q, v, a, tau])))
+        mass = pin.crba(model, data, pq)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        mass = mass[np.ix_(perm, perm)]
+        grav = pin.computeGeneralizedGravity(model, data, pq)[perm]
+        cor = (pin.rnea(model, data, pq, vp, np.zeros(n)) - pin.computeGeneralizedGravity(model, data, pq))[perm]
+        taup = np.zeros(n)
+        taup[perm] = tau
+        ddq = pin.aba(model, data, pq, vp, taup)[perm]
+        lines.append("ref " + fmt(np.concatenate([mass.reshape(-1), grav, cor, ddq])))
     dest = ROOT / "bench" / "states" / f"{name}.txt"
     dest.parent.mkdir(parents=True, exist_ok=True)
     dest.write_text("\n".join(lines) + "\n")

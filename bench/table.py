@@ -50,17 +50,42 @@ def collect(run):
             w = line.split()
             meta[w[1]] = dict(kv.split("=") for kv in w[3:]) | {"name": w[2]}
             lines.append(line)
-        elif line.startswith("check ") or line.startswith("time "):
+        elif line.startswith(("check ", "time ", "f32 ", "note ")):
             lines.append(line)
     home = criterion_home()
     for robot, m in meta.items():
         k = int(m["K"])
         for f in sorted(p.name for p in (home / robot).glob("*") if p.is_dir()):
-            est = home / robot / f / "new" / "estimates.json"
-            if est.exists():
-                ns = json.loads(est.read_text())["median"]["point_estimate"] / k
+            sample = home / robot / f / "new" / "sample.json"
+            if sample.exists():
+                # Median over samples of the time per iteration, as the C++ column computes it.
+                d = json.loads(sample.read_text())
+                ns = statistics.median(t / n for t, n in zip(d["times"], d["iters"])) / k
                 lines.append(f"time {robot} {f} dynreg {ns:.2f}")
+    for robot, m in meta.items():
+        for f, n_mul, n_add in generated_ops(m["name"]):
+            lines.append(f"ops {robot} {f} {n_mul} {n_add}")
     (OUT / f"dynreg.{run}.txt").write_text("\n".join(lines) + "\n")
+
+
+GENERATED_NAMES = {"inverse_dynamics": "id", "mass_matrix": "mass", "gravity": "gravity",
+                   "coriolis": "coriolis", "regressor": "regressor"}
+
+
+def generated_ops(model):
+    """Operation counts from the header of the newest generated MODEL.rs of the build."""
+    target = Path(os.environ.get("CARGO_TARGET_DIR") or ROOT / "target")
+    files = sorted(target.glob(f"release/build/dynreg-*/out/{model}.rs"), key=lambda p: p.stat().st_mtime)
+    if not files:
+        return []
+    out = []
+    for line in files[-1].read_text().splitlines()[:60]:
+        if not line.startswith("//"):
+            continue
+        w = line[2:].replace("/", " ").split()
+        if len(w) >= 3 and w[0] in GENERATED_NAMES and w[1].isdigit():
+            out.append((GENERATED_NAMES[w[0]], int(w[1]), int(w[2])))
+    return out
 
 
 def read_runs():
@@ -76,7 +101,19 @@ def read_runs():
                 checks[(w[1], w[2], w[3])] = max(checks.get((w[1], w[2], w[3]), 0.0), float(w[4]))
             elif w[0] == "meta":
                 meta[w[1]] = " ".join(w[2:])
+            elif w[0] == "f32":
+                prev = F32.get((w[1], w[2]), (0.0, 0.0))
+                F32[(w[1], w[2])] = (max(prev[0], float(w[3])), max(prev[1], float(w[4])))
+            elif w[0] == "note":
+                NOTES.add(" ".join(w[1:]))
+            elif w[0] == "ops":
+                OPS[(w[1], w[2])] = f"{w[3]}/{w[4]}"
     return {k: statistics.median(v) for k, v in times.items()}, {k: len(v) for k, v in times.items()}, checks, meta
+
+
+OPS = {}
+F32 = {}
+NOTES = set()
 
 
 def read_ops():
@@ -86,6 +123,10 @@ def read_ops():
         w = line.split()
         ops[(w[0], w[1])] = f"{w[3]}/{w[5]}"
     return ops
+
+
+def total_ops(mul_add):
+    return sum(int(x) for x in mul_add.split("/"))
 
 
 def fmt_ns(x):
@@ -101,7 +142,7 @@ def print_table(robots):
     ops = read_ops()
     head = [
         "robot", "function", "dynreg", "Pinocchio", "SymPy-C", "Pin/dyn", "SymPy/dyn",
-        "dyn/floor", "Pin/floor", "SymPy/floor", "SymPy mul/add", "target",
+        "dyn/floor", "Pin/floor", "SymPy/floor", "dynreg mul/add", "SymPy mul/add", "target",
     ]
     rows = []
     slow = []
@@ -120,47 +161,71 @@ def print_table(robots):
                     bad.append(f"<{need}x Pin")
                 if s is not None and s <= d:
                     bad.append("not < SymPy")
-                verdict = "SLOW: " + ", ".join(bad) if bad else "ok"
+                ours, theirs = OPS.get((robot, f)), ops.get((robot, {"id": "tau"}.get(f, f)))
+                if ours and theirs and total_ops(ours) >= total_ops(theirs):
+                    bad.append("ops >= SymPy")
+                verdict = "missed: " + ", ".join(bad) if bad else "ok"
                 if bad:
                     slow.append(f"{robot} {label}: " + ", ".join(bad))
             if f == "sincos":
-                row = [robot, label, fmt_ns(floor_rs), fmt_ns(floor_c), fmt_ns(floor_c), "", "", "1.0", "1.0", "1.0", "", ""]
+                row = [robot, label, fmt_ns(floor_rs), fmt_ns(floor_c), fmt_ns(floor_c), "", "", "1.0", "1.0", "1.0", "", "", ""]
             else:
                 row = [
                     robot, label, fmt_ns(d), fmt_ns(p), fmt_ns(s), fmt_ratio(p, d), fmt_ratio(s, d),
                     fmt_ratio(d, floor_rs), fmt_ratio(p, floor_c), fmt_ratio(s, floor_c),
-                    ops.get((robot, {"id": "tau"}.get(f, f)), "") if f != "fd" else "", verdict,
+                    OPS.get((robot, f), ""), ops.get((robot, {"id": "tau"}.get(f, f)), "") if f != "fd" else "", verdict,
                 ]
             rows.append(row)
         for (r, f, impl), d in sorted(times.items()):
-            if r != robot or impl != "dynreg" or not f.startswith("nam_step"):
+            if r != f"{robot}_nam" or impl != "dynreg" or not f.startswith("nam_step"):
                 continue
             ok = d < CONTROLLER_TARGET_NS
             if not ok:
                 slow.append(f"{robot} {f}: {d:.0f} ns >= {CONTROLLER_TARGET_NS} ns")
-            verdict = "ok" if ok else f"SLOW: >= {CONTROLLER_TARGET_NS / 1000:.0f} us"
-            rows.append([robot, f.replace("nam_step_", "Nam step, "), fmt_ns(d), "", "", "", "", fmt_ratio(d, floor_rs), "", "", "", verdict])
+            verdict = "ok" if ok else f"missed: >= {CONTROLLER_TARGET_NS / 1000:.0f} us"
+            rows.append([robot, f.replace("nam_step_", "Nam step, "), fmt_ns(d), "", "", "", "", fmt_ratio(d, floor_rs), "", "", "", "", verdict])
     widths = [max(len(str(r[i])) for r in rows + [head]) for i in range(len(head))]
-    line = lambda r: "  ".join(str(x).ljust(w) if i < 2 else str(x).rjust(w) for i, (x, w) in enumerate(zip(r, widths)))
+
+    def line(r):
+        cells = (str(x).ljust(w) if i < 2 else str(x).rjust(w) for i, (x, w) in enumerate(zip(r, widths)))
+        return "| " + " | ".join(cells) + " |"
+
     print("ns per call, median" + (f" of {max(runs.values())} runs" if runs and max(runs.values()) > 1 else ""))
+    print()
     print(line(head))
-    print("  ".join("-" * w for w in widths))
-    last = None
+    print("|" + "|".join(("-" * (w + 1) + ":") if i >= 2 else ("-" * (w + 2)) for i, w in enumerate(widths)) + "|")
     for r in rows:
-        if last is not None and r[0] != last:
-            print()
-        last = r[0]
         print(line(r))
     print()
     for robot in robots:
-        if robot in meta:
-            print(f"dynreg model {robot}: {meta[robot]}")
+        for key in (robot, f"{robot}_nam"):
+            if key in meta:
+                print(f"dynreg model {key}: {meta[key]}")
+    if F32:
+        print()
+        print("f32 variant against f64 (max |f32 - f64| over the states; relative: divided by max |f64|)")
+        print()
+        print("| robot | function | max abs error | relative | f32 ns/call | f64 ns/call |")
+        print("|---|---|---:|---:|---:|---:|")
+        for robot in robots:
+            for f, label, _ in FUNCTIONS:
+                if (robot, f) in F32:
+                    a, r = F32[(robot, f)]
+                    t32 = times.get((robot, f + "_f32", "dynreg"))
+                    t64 = times.get((robot, f, "dynreg"))
+                    print(f"| {robot} | {label} | {a:.2e} | {r:.2e} | {fmt_ns(t32) if t32 else ''} | {fmt_ns(t64) if t32 else ''} |")
+        print()
+    for note in sorted(NOTES):
+        print("note: " + note)
+    dofs = sorted({int(m.split("N=")[1].split()[0]) for m in meta.values() if "N=" in m})
+    print("Featherstone's recursive Newton-Euler, mul/add (130n-68 / 101n-56): "
+          + ", ".join(f"n={n} {130 * n - 68}/{101 * n - 56}" for n in dofs))
     bad_checks = [f"{k[0]} {k[1]} {k[2]}: {v:.1e}" for k, v in sorted(checks.items()) if v > 1e-6]
     print("checks against Pinocchio: " + ("all within 1e-6" if checks and not bad_checks else "; ".join(bad_checks) or "none"))
     if slow:
-        print("slower than target: " + "; ".join(slow))
+        print("targets missed: " + "; ".join(slow))
     elif any(k[2] == "dynreg" for k in times):
-        print("slower than target: none")
+        print("targets missed: none")
     else:
         print("dynreg column missing (generated crate not built; see bench/out/dynreg.log.*)")
 

@@ -1,16 +1,15 @@
 //! One step of the sampled-data Nam controller (h = 1 ms) on the generated models, at the
 //! measurements of bench/states/NAME.txt. Each iteration runs one step per state (K steps);
-//! bench/table.py divides by K.
+//! bench/table.py divides by K. The model is robots/panda: all 70 standard parameters uncertain.
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dynreg::Manipulator;
 use dynreg::control::SampledController;
 use dynreg::control::gains::Gains;
-use dynreg::control::nam::{DiscreteUpdate, Nam, NamConfig};
+use dynreg::control::nam::{DiscreteUpdate, Discretization, Nam, NamConfig};
 use dynreg::control::reference::{JointSample, JointTrajectory};
+use dynreg::{Manipulator, Vector};
 use dynreg_bench::read_states;
 
 const H: f64 = 1e-3;
@@ -22,22 +21,40 @@ fn bench_step<const N: usize, const P: usize, M: Manipulator<N, P> + Clone>(
 ) {
     let states = read_states::<N>(robot);
     let k = states.states.len();
-    println!("meta {robot} {} N={N} P={P} K={k}", M::NAME);
-    let mut g = c.benchmark_group(robot);
+    let group = format!("{robot}_nam");
+    println!("meta {group} {} N={N} P={P} K={k}", M::NAME);
+    let mut g = c.benchmark_group(group);
+    dynreg_bench::flat(&mut g);
     for (id, update) in [
         ("nam_step_euler", DiscreteUpdate::ForwardEuler),
         ("nam_step_implicit", DiscreteUpdate::Implicit),
     ] {
         let q0 = states.states[0].q;
-        let reference = JointTrajectory(move |t: f64| JointSample {
-            q: q0.map(|x| x + 0.1 * t.sin()),
-            qd: dynreg::Vector::<N>::from_element(0.1 * t.cos()),
-            qdd: dynreg::Vector::<N>::from_element(-0.1 * t.sin()),
-        });
-        let gains = Gains::decoupled(10.0, 1.0).expect("gains");
+        // ω = 5 rad/s: Gains refuses ω ≳ 10 for N = 7 as not Hurwitz (its Routh test's threshold
+        // is relative to the largest coefficient, ~ω^13); the step's cost does not depend on ω.
+        let gains = Gains::decoupled(5.0, 1.0).expect("gains");
         let config = NamConfig::new(gains, 1.0, model.nominal());
-        let nam = Nam::new(model.clone(), reference, config).expect("config");
-        let mut ctl = nam.sampled(H, update).expect("period");
+        let reference = move || {
+            JointTrajectory(move |t: f64| JointSample {
+                q: q0.map(|x| x + 0.1 * t.sin()),
+                qd: Vector::<N>::from_element(0.1 * t.cos()),
+                qdd: Vector::<N>::from_element(-0.1 * t.sin()),
+            })
+        };
+        let nam = || Nam::new(model.clone(), reference(), config).expect("config");
+        // The default discretization when it accepts the gain, else the held-input one (same
+        // cost per step); the log says which.
+        let mut ctl = match nam().sampled(H, update) {
+            Ok(ctl) => ctl,
+            Err(e) => {
+                println!(
+                    "note {robot} {id}: default discretization refused ({e}), held input used"
+                );
+                nam()
+                    .sampled_with(H, update, Discretization::HeldInput)
+                    .expect("period")
+            }
+        };
         let mut t = 0.0;
         g.bench_function(id, |b| {
             b.iter(|| {
@@ -60,7 +77,7 @@ fn controller(c: &mut Criterion) {
 
 criterion_group! {
     name = benches;
-    config = Criterion::default().sample_size(30).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(3));
+    config = dynreg_bench::criterion_config();
     targets = controller
 }
 criterion_main!(benches);

@@ -3,7 +3,6 @@
 //! on stdout are read by bench/table.py too.
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use dynreg::Manipulator;
@@ -16,7 +15,11 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
 ) {
     let states = read_states::<N>(robot);
     match check(model, &states) {
-        Ok(err) => println!("check {robot} id dynreg {err:.3e}"),
+        Ok(errors) => {
+            for (function, err) in errors {
+                println!("check {robot} {function} dynreg {err:.3e}");
+            }
+        }
         Err(e) => panic!("{robot}: {e}"),
     }
     println!(
@@ -27,6 +30,7 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
     let lambda = model.nominal();
     let s = &states.states;
     let mut g = c.benchmark_group(robot);
+    dynreg_bench::flat(&mut g);
     g.bench_function("sincos", |b| {
         b.iter(|| {
             for x in s {
@@ -90,15 +94,95 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
     g.finish();
 }
 
+/// Prints `f32 ROBOT FUNCTION ABS REL` lines: the largest |f32 − f64| of the generated f32 variant
+/// over the states, and that divided by the largest |f64| entry (normwise relative error), and
+/// times the f32 inverse dynamics.
+macro_rules! f32_variant {
+    ($c:expr, $robot:literal, $model:expr, $n:literal) => {{
+        let model = &$model;
+        let states = read_states::<$n>($robot);
+        let lambda = Manipulator::nominal(model);
+        let lambda32 = lambda.cast::<f32>();
+        let mut worst = [(0.0_f64, 0.0_f64); 5];
+        let mut update = |k: usize, a: &[f32], b: &[f64]| {
+            for (x, y) in a.iter().zip(b) {
+                worst[k].0 = worst[k].0.max((f64::from(*x) - y).abs());
+                worst[k].1 = worst[k].1.max(y.abs());
+            }
+        };
+        for x in &states.states {
+            let (q, qd, qdd) = (x.q.cast::<f32>(), x.qd.cast::<f32>(), x.qdd.cast::<f32>());
+            update(
+                0,
+                model
+                    .inverse_dynamics_f32(&q, &qd, &qdd, &lambda32)
+                    .as_slice(),
+                model
+                    .inverse_dynamics(&x.q, &x.qd, &x.qdd, &lambda)
+                    .as_slice(),
+            );
+            update(
+                1,
+                model.mass_matrix_f32(&q, &lambda32).as_slice(),
+                model.mass_matrix(&x.q, &lambda).as_slice(),
+            );
+            update(
+                2,
+                model.gravity_f32(&q, &lambda32).as_slice(),
+                model.gravity(&x.q, &lambda).as_slice(),
+            );
+            update(
+                3,
+                model.coriolis_f32(&q, &qd, &lambda32).as_slice(),
+                model.coriolis(&x.q, &x.qd, &lambda).as_slice(),
+            );
+            update(
+                4,
+                model.regressor_f32(&q, &qd, &qdd).as_slice(),
+                model.regressor(&x.q, &x.qd, &x.qdd).as_slice(),
+            );
+        }
+        for (name, (abs, scale)) in ["id", "mass", "gravity", "coriolis", "regressor"]
+            .iter()
+            .zip(worst)
+        {
+            println!("f32 {} {name} {abs:.3e} {:.3e}", $robot, abs / scale);
+        }
+        let s32: Vec<_> = states
+            .states
+            .iter()
+            .map(|x| (x.q.cast::<f32>(), x.qd.cast::<f32>(), x.qdd.cast::<f32>()))
+            .collect();
+        let mut g = $c.benchmark_group($robot);
+        dynreg_bench::flat(&mut g);
+        g.bench_function("id_f32", |b| {
+            b.iter(|| {
+                for (q, qd, qdd) in &s32 {
+                    black_box(model.inverse_dynamics_f32(
+                        black_box(q),
+                        black_box(qd),
+                        black_box(qdd),
+                        &lambda32,
+                    ));
+                }
+            })
+        });
+        g.finish();
+    }};
+}
+
 fn dynamics(c: &mut Criterion) {
-    bench_model(c, "planar2", &dynreg_robots::planar2::Planar2);
-    bench_model(c, "ur5", &dynreg_robots::ur5::Ur5);
-    bench_model(c, "panda", &dynreg_robots::panda::Panda);
+    bench_model(c, "planar2", &dynreg_bench::planar2_rigid::Planar2Rigid);
+    bench_model(c, "ur5", &dynreg_robots::ur5_standard::Ur5Standard);
+    bench_model(c, "panda", &dynreg_bench::panda_rigid::PandaRigid);
+    f32_variant!(c, "planar2", dynreg_bench::planar2_rigid::Planar2Rigid, 2);
+    f32_variant!(c, "ur5", dynreg_robots::ur5_standard::Ur5Standard, 6);
+    f32_variant!(c, "panda", dynreg_bench::panda_rigid::PandaRigid, 7);
 }
 
 criterion_group! {
     name = benches;
-    config = Criterion::default().sample_size(50).warm_up_time(Duration::from_millis(500)).measurement_time(Duration::from_secs(2));
+    config = dynreg_bench::criterion_config();
     targets = dynamics
 }
 criterion_main!(benches);
