@@ -17,3 +17,7 @@ pub mod hostile {
 pub mod planar2_snapshot {
     include!("../generated/planar2.rs");
 }
+
+/// The README: its Rust examples are compiled and run as doctests, so they stay true.
+#[doc = include_str!("../../README.md")]
+pub mod readme {}
