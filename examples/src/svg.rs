@@ -174,6 +174,15 @@ pub fn render(plot: &Plot<'_>, series: &[Series<'_>]) -> String {
         H / 2.0,
         escape(plot.y_label)
     );
+    // Sans-serif at 12 px averages about 6.8 px per character.
+    let longest = series
+        .iter()
+        .map(|ser| ser.label.chars().count())
+        .max()
+        .unwrap_or(0);
+    let legend_width = 42.0 + 6.8 * longest as f64;
+    let lx = W - RIGHT - legend_width;
+    let mut legend = String::new();
     for (i, (ser, p)) in series.iter().zip(&pts).enumerate() {
         let mut d = String::new();
         for (k, &(x, y)) in p.iter().enumerate() {
@@ -196,9 +205,8 @@ pub fn render(plot: &Plot<'_>, series: &[Series<'_>]) -> String {
             ser.color
         );
         let ly = TOP + 16.0 + 16.0 * i as f64;
-        let lx = W - RIGHT - 170.0;
         let _ = writeln!(
-            s,
+            legend,
             r#"<line x1="{lx}" y1="{ly}" x2="{}" y2="{ly}" stroke="{}" stroke-width="1.5"{dash}/><text x="{}" y="{}">{}</text>"#,
             lx + 24.0,
             ser.color,
@@ -207,6 +215,15 @@ pub fn render(plot: &Plot<'_>, series: &[Series<'_>]) -> String {
             escape(ser.label)
         );
     }
+    // The legend goes last, on a white box, so no curve hides it.
+    let _ = writeln!(
+        s,
+        r##"<rect x="{}" y="{}" width="{legend_width:.1}" height="{}" fill="white" fill-opacity="0.85" stroke="#bbb"/>"##,
+        lx - 6.0,
+        TOP + 4.0,
+        16.0 * series.len() as f64 + 8.0
+    );
+    s.push_str(&legend);
     s.push_str("</svg>\n");
     s
 }
