@@ -28,6 +28,11 @@ pub(crate) fn robot_specs() -> Vec<PathBuf> {
         .filter(|p| p.is_file())
         .collect();
     specs.sort();
+    // More specs to check, e.g. arms kept outside the repository: a `:`-separated list of
+    // robot.toml files (`DYNREG_EXTRA_SPECS=a/robot.toml:b/robot.toml cargo test -p dynreg-codegen`).
+    if let Some(extra) = std::env::var_os("DYNREG_EXTRA_SPECS") {
+        specs.extend(std::env::split_paths(&extra).filter(|p| !p.as_os_str().is_empty()));
+    }
     specs
 }
 
