@@ -35,6 +35,42 @@ pub struct Derived {
     pub functions: Vec<Function>,
 }
 
+/// How a variable reads its input value.
+enum Read {
+    Value,
+    Sin,
+    Cos,
+    Sign,
+}
+
+/// The input value a variable reads (0 when absent) and what is taken of it.
+fn raw_input(inputs: &Inputs<'_>, var: Var) -> (f64, Read) {
+    let get = |v: &[f64], i: u16| v.get(usize::from(i)).copied().unwrap_or(0.0);
+    match var {
+        Var::Sin(i) => (get(inputs.q, i), Read::Sin),
+        Var::Cos(i) => (get(inputs.q, i), Read::Cos),
+        Var::Q(i) => (get(inputs.q, i), Read::Value),
+        Var::Qd(i) => (get(inputs.qd, i), Read::Value),
+        Var::SignQd(i) => (get(inputs.qd, i), Read::Sign),
+        Var::U(i) => (get(inputs.u, i), Read::Value),
+        Var::QdR(i) => (get(inputs.qd_r, i), Read::Value),
+        Var::QddR(i) => (get(inputs.qdd_r, i), Read::Value),
+        Var::Lambda(i) => (get(inputs.lambda, i), Read::Value),
+        Var::Symbol(i) => (get(inputs.symbols, i), Read::Value),
+    }
+}
+
+/// sign(x) with sign(0) = 0, as the generated friction uses it.
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
 impl Derived {
     pub fn function(&self, name: &str) -> Option<&Function> {
         self.functions.iter().find(|f| f.name == name)
@@ -480,27 +516,14 @@ impl Derived {
     /// Evaluates a function's outputs in f64 straight from the DAG (column-major).
     pub fn eval(&self, name: &str, inputs: &Inputs<'_>) -> Option<Vec<f64>> {
         let f = self.function(name)?;
-        let get = |v: &[f64], i: u16| v.get(usize::from(i)).copied().unwrap_or(0.0);
-        let env = |var: Var| match var {
-            Var::Sin(i) => get(inputs.q, i).sin(),
-            Var::Cos(i) => get(inputs.q, i).cos(),
-            Var::Q(i) => get(inputs.q, i),
-            Var::Qd(i) => get(inputs.qd, i),
-            Var::SignQd(i) => {
-                let v = get(inputs.qd, i);
-                if v > 0.0 {
-                    1.0
-                } else if v < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                }
+        let env = |var: Var| {
+            let (x, read) = raw_input(inputs, var);
+            match read {
+                Read::Value => x,
+                Read::Sin => x.sin(),
+                Read::Cos => x.cos(),
+                Read::Sign => sign(x),
             }
-            Var::U(i) => get(inputs.u, i),
-            Var::QdR(i) => get(inputs.qd_r, i),
-            Var::QddR(i) => get(inputs.qdd_r, i),
-            Var::Lambda(i) => get(inputs.lambda, i),
-            Var::Symbol(i) => get(inputs.symbols, i),
         };
         Some(self.graph.eval(&f.outputs, &env))
     }
@@ -509,27 +532,15 @@ impl Derived {
     /// f32, sin and cos taken in f32.
     pub fn eval_f32(&self, name: &str, inputs: &Inputs<'_>) -> Option<Vec<f32>> {
         let f = self.function(name)?;
-        let get = |v: &[f64], i: u16| v.get(usize::from(i)).copied().unwrap_or(0.0) as f32;
-        let env = |var: Var| match var {
-            Var::Sin(i) => get(inputs.q, i).sin(),
-            Var::Cos(i) => get(inputs.q, i).cos(),
-            Var::Q(i) => get(inputs.q, i),
-            Var::Qd(i) => get(inputs.qd, i),
-            Var::SignQd(i) => {
-                let v = get(inputs.qd, i);
-                if v > 0.0 {
-                    1.0
-                } else if v < 0.0 {
-                    -1.0
-                } else {
-                    0.0
-                }
+        let env = |var: Var| {
+            let (x, read) = raw_input(inputs, var);
+            let x = x as f32;
+            match read {
+                Read::Value => x,
+                Read::Sin => x.sin(),
+                Read::Cos => x.cos(),
+                Read::Sign => sign(f64::from(x)) as f32,
             }
-            Var::U(i) => get(inputs.u, i),
-            Var::QdR(i) => get(inputs.qd_r, i),
-            Var::QddR(i) => get(inputs.qdd_r, i),
-            Var::Lambda(i) => get(inputs.lambda, i),
-            Var::Symbol(i) => get(inputs.symbols, i),
         };
         Some(self.graph.eval_f32(&f.outputs, &env))
     }
