@@ -143,6 +143,37 @@ impl<const N: usize> Block2<N> {
     }
 }
 
+/// Solves D X = B in place for every column of B, with D = L Lᵀ given by its Cholesky factor:
+/// a forward and a back substitution per column, by the reciprocals of the pivots. nalgebra's
+/// `Cholesky::solve` copies B and sweeps it generically: 2–3 times slower for 7×70 (Ψ̄ = D̂⁻¹W).
+pub fn cholesky_solve_in_place<const N: usize, const C: usize>(
+    factor: &nalgebra::Cholesky<f64, nalgebra::Const<N>>,
+    b: &mut Matrix<N, C>,
+) {
+    if N == 0 {
+        return;
+    }
+    let l = factor.l_dirty();
+    let reciprocal: [f64; N] = core::array::from_fn(|i| 1.0 / l[(i, i)]);
+    for column in b.as_mut_slice().chunks_exact_mut(N) {
+        // L y = b, then Lᵀ x = y; only the lower triangle of `l` is read.
+        for i in 0..N {
+            let mut sum = column[i];
+            for k in 0..i {
+                sum -= l[(i, k)] * column[k];
+            }
+            column[i] = sum * reciprocal[i];
+        }
+        for i in (0..N).rev() {
+            let mut sum = column[i];
+            for k in i + 1..N {
+                sum -= l[(k, i)] * column[k];
+            }
+            column[i] = sum * reciprocal[i];
+        }
+    }
+}
+
 /// Whether every eigenvalue of `a` lies strictly inside the unit circle, decided by repeated
 /// squaring: ρ(A) < 1 exactly when A^k → 0, and A^(2^m) reaches that limit (or diverges) within
 /// 64 squarings for any spectral radius farther than about 1e-17 from 1. Unlike a test on the
@@ -328,6 +359,18 @@ mod tests {
                 "h = {h}"
             );
         }
+    }
+
+    #[test]
+    fn cholesky_solve_in_place_matches_nalgebra() {
+        let h = Matrix::<4, 9>::from_fn(|i, j| ((3 * i + 7 * j) % 11) as f64 / 3.0 - 1.5);
+        let d = h * h.transpose() + Matrix::<4, 4>::identity() * 0.1;
+        let factor = d.cholesky().unwrap();
+        let mut x = h;
+        cholesky_solve_in_place(&factor, &mut x);
+        let expected = factor.solve(&h);
+        assert!((x - expected).norm() <= 1e-13 * expected.norm());
+        assert!((d * x - h).norm() <= 1e-12 * h.norm());
     }
 
     #[test]

@@ -9,10 +9,15 @@
 //!   produces: Ad = e^{Ah} + Γ K, Bd = Γ, e^{Ah} = [[I, hI], [0, I]], Γ = [h²/2 I; h I]. A sampled
 //!   controller whose filters model its own loop this way sees no O(h) mismatch between the
 //!   filters and the plant it drives.
+//!
+//! With diagonal K1 and K2 (e.g. [`Gains::decoupled`]) every block of Ad and Bd is diagonal, so
+//! each joint is its own 2×2 filter; [`DiscreteFilter::step`] then takes 3 multiply-adds per
+//! state entry instead of 3N (the regressor filter χ is 2N×P). Any other gain uses the dense
+//! blocks.
 
 use crate::control::gains::Gains;
 use crate::linalg::{self, Block2};
-use crate::manipulator::Matrix;
+use crate::manipulator::{Matrix, Vector};
 
 /// Continuous-time derivative of the filter state: (ṗ, ẇ) = (w, K1 p + K2 w + input).
 pub fn derivative<const N: usize, const C: usize>(
@@ -32,6 +37,49 @@ pub struct DiscreteFilter<const N: usize> {
     bd_top: Matrix<N, N>,
     bd_bottom: Matrix<N, N>,
     period: f64,
+    /// The same Ad and Bd per joint, when all their blocks are diagonal.
+    decoupled: Option<PerJoint<N>>,
+}
+
+/// Columns per block of the per-joint update: a block of N×8 state entries is contiguous, and so
+/// are its coefficients, so the update vectorizes without shuffles whatever N.
+const BLOCK_COLUMNS: usize = 8;
+
+/// Joint i's 2×2 filter: [p; w]ᵢ ← [[a11 a12]; [a21 a22]]ᵢ [p; w]ᵢ + [b1; b2]ᵢ inputᵢ. Each
+/// coefficient column is repeated over [`BLOCK_COLUMNS`] columns, so that a block of the state
+/// and its coefficients are contiguous arrays of the same shape (the update then vectorizes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct PerJoint<const N: usize> {
+    a11: Matrix<N, BLOCK_COLUMNS>,
+    a12: Matrix<N, BLOCK_COLUMNS>,
+    a21: Matrix<N, BLOCK_COLUMNS>,
+    a22: Matrix<N, BLOCK_COLUMNS>,
+    b1: Matrix<N, BLOCK_COLUMNS>,
+    b2: Matrix<N, BLOCK_COLUMNS>,
+}
+
+impl<const N: usize> PerJoint<N> {
+    /// The diagonals of Ad's blocks and of Bd, or `None` when an off-diagonal entry is not 0.
+    fn of(ad: &Block2<N>, bd_top: &Matrix<N, N>, bd_bottom: &Matrix<N, N>) -> Option<Self> {
+        let blocks = [&ad.b11, &ad.b12, &ad.b21, &ad.b22, bd_top, bd_bottom];
+        let diagonal = |m: &Matrix<N, N>| {
+            m.iter()
+                .enumerate()
+                .all(|(k, &x)| k % (N + 1) == 0 || x == 0.0)
+        };
+        if !blocks.iter().all(|m| diagonal(m)) {
+            return None;
+        }
+        let diag = |m: &Matrix<N, N>| Matrix::from_fn(|i, _| m[(i, i)]);
+        Some(Self {
+            a11: diag(&ad.b11),
+            a12: diag(&ad.b12),
+            a21: diag(&ad.b21),
+            a22: diag(&ad.b22),
+            b1: diag(bd_top),
+            b2: diag(bd_bottom),
+        })
+    }
 }
 
 impl<const N: usize> DiscreteFilter<N> {
@@ -45,12 +93,7 @@ impl<const N: usize> DiscreteFilter<N> {
         if !(ad.is_finite() && gamma.is_finite()) {
             return None;
         }
-        Some(Self {
-            ad,
-            bd_top: gamma.b12,
-            bd_bottom: gamma.b22,
-            period: h,
-        })
+        Some(Self::from_parts(ad, gamma.b12, gamma.b22, h))
     }
 
     /// The closed loop of the double integrator sampled at period `h` (> 0, finite) with the
@@ -72,12 +115,22 @@ impl<const N: usize> DiscreteFilter<N> {
         if !linalg::is_schur_stable(&ad) {
             return None;
         }
-        Some(Self {
+        Some(Self::from_parts(ad, g_top, g_bottom, h))
+    }
+
+    fn from_parts(ad: Block2<N>, bd_top: Matrix<N, N>, bd_bottom: Matrix<N, N>, h: f64) -> Self {
+        Self {
+            decoupled: PerJoint::of(&ad, &bd_top, &bd_bottom),
             ad,
-            bd_top: g_top,
-            bd_bottom: g_bottom,
+            bd_top,
+            bd_bottom,
             period: h,
-        })
+        }
+    }
+
+    /// Whether the per-joint path is in use (every block of Ad and Bd diagonal).
+    pub fn is_decoupled(&self) -> bool {
+        self.decoupled.is_some()
     }
 
     /// The sample period h.
@@ -102,15 +155,70 @@ impl<const N: usize> DiscreteFilter<N> {
         w: &Matrix<N, C>,
         input: &Matrix<N, C>,
     ) -> (Matrix<N, C>, Matrix<N, C>) {
-        let (p1, w1) = self.ad.apply(p, w);
-        (p1 + self.bd_top * input, w1 + self.bd_bottom * input)
+        let (mut p1, mut w1) = (*p, *w);
+        self.step_in_place(&mut p1, &mut w1, input);
+        (p1, w1)
+    }
+
+    /// One period in place: (p, w) ← the state after h with `input` held. Each column of the
+    /// state only depends on the same column, so no N×C temporary is needed.
+    pub fn step_in_place<const C: usize>(
+        &self,
+        p: &mut Matrix<N, C>,
+        w: &mut Matrix<N, C>,
+        input: &Matrix<N, C>,
+    ) {
+        if N == 0 {
+            return; // nothing to do, and the slices below are chunked by N
+        }
+        match &self.decoupled {
+            Some(d) => {
+                let block = N * BLOCK_COLUMNS;
+                let blocks = p
+                    .as_mut_slice()
+                    .chunks_mut(block)
+                    .zip(w.as_mut_slice().chunks_mut(block))
+                    .zip(input.as_slice().chunks(block));
+                for ((pb, wb), ub) in blocks {
+                    // The last block may hold fewer columns; every slice is cut to its length.
+                    let n = pb.len();
+                    let (wb, ub) = (&mut wb[..n], &ub[..n]);
+                    let (a11, a12) = (&d.a11.as_slice()[..n], &d.a12.as_slice()[..n]);
+                    let (a21, a22) = (&d.a21.as_slice()[..n], &d.a22.as_slice()[..n]);
+                    let (b1, b2) = (&d.b1.as_slice()[..n], &d.b2.as_slice()[..n]);
+                    for k in 0..n {
+                        let (pk, wk, uk) = (pb[k], wb[k], ub[k]);
+                        pb[k] = a11[k] * pk + a12[k] * wk + b1[k] * uk;
+                        wb[k] = a21[k] * pk + a22[k] * wk + b2[k] * uk;
+                    }
+                }
+            }
+            None => {
+                let ad = &self.ad;
+                let columns = p
+                    .as_mut_slice()
+                    .chunks_exact_mut(N)
+                    .zip(w.as_mut_slice().chunks_exact_mut(N))
+                    .zip(input.as_slice().chunks_exact(N));
+                for ((pc, wc), uc) in columns {
+                    let (pj, wj) = (
+                        Vector::<N>::from_column_slice(pc),
+                        Vector::from_column_slice(wc),
+                    );
+                    let uj = Vector::<N>::from_column_slice(uc);
+                    let p1 = ad.b11 * pj + ad.b12 * wj + self.bd_top * uj;
+                    let w1 = ad.b21 * pj + ad.b22 * wj + self.bd_bottom * uj;
+                    pc.copy_from_slice(p1.as_slice());
+                    wc.copy_from_slice(w1.as_slice());
+                }
+            }
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::manipulator::Vector;
 
     fn gains() -> Gains<2> {
         Gains::new(
@@ -141,6 +249,35 @@ mod tests {
             x.1 += (k1.1 + k2.1 * 2.0 + k3.1 * 2.0 + k4.1) * (dt / 6.0);
         }
         x
+    }
+
+    /// Diagonal but unequal gains take the per-joint path; it must equal the dense blocks.
+    #[test]
+    fn per_joint_step_equals_the_dense_step() {
+        let k1 = Matrix::<3, 3>::from_diagonal(&nalgebra::Vector3::new(-4.0, -9.0, -2.5));
+        let k2 = Matrix::<3, 3>::from_diagonal(&nalgebra::Vector3::new(-3.0, -1.5, -4.0));
+        let g = Gains::new(k1, k2).unwrap();
+        let p = Matrix::<3, 4>::from_fn(|i, j| ((5 * i + 3 * j) % 7) as f64 - 3.0);
+        let w = Matrix::<3, 4>::from_fn(|i, j| ((2 * i + 5 * j) % 9) as f64 * 0.5 - 2.0);
+        let input = Matrix::<3, 4>::from_fn(|i, j| ((i + 4 * j) % 5) as f64 - 1.5);
+        for h in [1e-3, 0.05] {
+            for fast in [
+                DiscreteFilter::new(&g, h),
+                DiscreteFilter::sampled_loop(&g, h),
+            ] {
+                let fast = fast.unwrap();
+                assert!(fast.is_decoupled());
+                let dense = DiscreteFilter {
+                    decoupled: None,
+                    ..fast
+                };
+                let (pf, wf) = fast.step(&p, &w, &input);
+                let (pd, wd) = dense.step(&p, &w, &input);
+                assert!((pf - pd).norm() <= 1e-14 * pd.norm(), "h = {h}");
+                assert!((wf - wd).norm() <= 1e-14 * wd.norm(), "h = {h}");
+            }
+        }
+        assert!(!DiscreteFilter::new(&gains(), 1e-3).unwrap().is_decoupled());
     }
 
     #[test]

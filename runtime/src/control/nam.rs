@@ -39,6 +39,7 @@ use crate::control::gains::Gains;
 use crate::control::reference::{self, Desired, Reference, ReferenceStatus, Resolved};
 use crate::control::robust::{ModificationError, Modifications};
 use crate::control::{self as ctl, ContinuousController, ControlOutput, SampledController, Status};
+use crate::linalg;
 use crate::manipulator::{Manipulator, Matrix, Vector};
 
 /// How dλ̂/dt is computed in continuous time.
@@ -314,10 +315,9 @@ impl<const N: usize, const P: usize> NamEvaluation<N, P> {
     }
 }
 
-/// What the torque computation hands to the adaptation.
-struct LawTerms<const N: usize, const P: usize> {
+/// What the torque computation hands to the adaptation (Ψ̄ is written into the caller's matrix).
+struct LawTerms<const N: usize> {
     torque: Vector<N>,
-    psi: Matrix<N, P>,
     /// Which candidate parameter set was used.
     index: usize,
     /// u_eff − u caused by torque saturation (zero without it).
@@ -402,7 +402,8 @@ where
     /// When the modifications' saturation clips τ, the acceleration the plant receives is that of
     /// u_eff = u + D̂⁻¹(τ_clipped − τ) rather than u. The defect u_eff − u drives the
     /// free-response filter (so ξ stays H·Δλ on the linear model instead of blaming the
-    /// parameters for the clipping) and Ψ̄ is evaluated at u_eff.
+    /// parameters for the clipping) and Ψ̄ is evaluated at u_eff. Ψ̄ goes into `psi` (an out
+    /// parameter: the sampled step would otherwise copy the N×P matrix on its way out).
     fn torque_and_regressor(
         &self,
         q: &Vector<N>,
@@ -410,7 +411,8 @@ where
         u: &Vector<N>,
         candidates: &[&Vector<P>],
         status: &mut Status,
-    ) -> LawTerms<N, P> {
+        psi: &mut Matrix<N, P>,
+    ) -> LawTerms<N> {
         let mut chosen = None;
         for (i, lambda) in candidates.iter().enumerate() {
             if let Some(f) = self.factor(q, lambda) {
@@ -424,9 +426,9 @@ where
             None => match candidates.get(last) {
                 Some(l) => (last, self.model.mass_matrix(q, l), None),
                 None => {
+                    psi.fill(0.0);
                     return LawTerms {
                         torque: Vector::zeros(),
-                        psi: Matrix::zeros(),
                         index: 0,
                         defect: Vector::zeros(),
                     };
@@ -458,20 +460,18 @@ where
             }
             torque = limited.torque;
         }
-        let psi = match &factor {
+        match &factor {
             Some(ch) => {
-                let psi = ch.solve(&self.model.regressor(q, qd, &(u + defect)));
-                if ctl::all_finite(&psi) {
-                    psi
-                } else {
-                    Matrix::zeros()
+                *psi = self.model.regressor(q, qd, &(u + defect));
+                linalg::cholesky_solve_in_place(ch, psi);
+                if !ctl::all_finite(psi) {
+                    psi.fill(0.0);
                 }
             }
-            None => Matrix::zeros(),
-        };
+            None => psi.fill(0.0),
+        }
         LawTerms {
             torque,
-            psi,
             index,
             defect,
         }
@@ -492,7 +492,9 @@ where
             return NamEvaluation::not_finite(resolved.q_desired, state.lambda, status);
         }
         let u = self.config.gains.feedback(q, qd) + resolved.v;
-        let terms = self.torque_and_regressor(q, qd, &u, &[&state.lambda, fallback], &mut status);
+        let mut psi = Matrix::zeros();
+        let terms =
+            self.torque_and_regressor(q, qd, &u, &[&state.lambda, fallback], &mut status, &mut psi);
         NamEvaluation {
             output: ControlOutput {
                 torque: terms.torque,
@@ -500,7 +502,7 @@ where
                 lambda_hat: state.lambda,
                 status,
             },
-            psi: terms.psi,
+            psi,
             u,
             xi: state.xi(q, &resolved.q_desired),
             reference_input: resolved.filter_input,
@@ -517,7 +519,7 @@ where
                 .cholesky()
                 .map(|ch| ch.solve(xi)),
         }?;
-        let rate = h.transpose() * r_xi * (-self.config.kappa);
+        let rate = h.tr_mul(&r_xi) * (-self.config.kappa);
         ctl::all_finite(&rate).then_some(rate)
     }
 
@@ -633,7 +635,7 @@ fn implicit_increment<const N: usize, const P: usize>(
     delta0: f64,
 ) -> Option<Vector<P>> {
     let system = h * h.transpose() * (1.0 + gain) + Matrix::<N, N>::identity() * delta0;
-    Some(h.transpose() * system.cholesky()?.solve(xi) * (-gain))
+    Some(h.tr_mul(&system.cholesky()?.solve(xi)) * (-gain))
 }
 
 /// HHᵀ + δ0 I (N×N).
@@ -713,7 +715,7 @@ where
         let delta = match self.update {
             DiscreteUpdate::ForwardEuler => {
                 let ch = regularized_gram(h_mat, cfg.delta0).cholesky()?;
-                h_mat.transpose() * ch.solve(xi) * (-gain)
+                h_mat.tr_mul(&ch.solve(xi)) * (-gain)
             }
             DiscreteUpdate::Implicit => implicit_increment(h_mat, xi, gain, cfg.delta0)?,
         };
@@ -773,14 +775,16 @@ where
         }
         let u = cfg.gains.feedback(q, qd) + resolved.v;
         let last_valid = self.last_valid;
+        let mut psi = Matrix::zeros();
         let terms = self.nam.torque_and_regressor(
             q,
             qd,
             &u,
             &[&candidate, &previous, &last_valid],
             &mut status,
+            &mut psi,
         );
-        let (torque, psi, used) = (terms.torque, terms.psi, terms.index);
+        let (torque, used) = (terms.torque, terms.index);
         // Only an estimate whose D̂ factored is kept; otherwise the update is refused.
         self.state.lambda = if used == 0 { candidate } else { previous };
         match used {
@@ -789,11 +793,12 @@ where
             _ => {}
         }
         self.saturated = status.torque_saturated;
-        let s = &mut self.state;
-        (s.chi_q, s.chi_v) = self.filter.step(&s.chi_q, &s.chi_v, &psi);
-        (s.chit_q, s.chit_v) = self.filter.step(&s.chit_q, &s.chit_v, &(psi * s.lambda));
-        (s.free_q, s.free_v) = self.filter.step(&s.free_q, &s.free_v, &terms.defect);
-        (s.ref_q, s.ref_v) = self.filter.step(&s.ref_q, &s.ref_v, &resolved.filter_input);
+        let (s, filter) = (&mut self.state, &self.filter);
+        let psi_lambda = psi * s.lambda;
+        filter.step_in_place(&mut s.chi_q, &mut s.chi_v, &psi);
+        filter.step_in_place(&mut s.chit_q, &mut s.chit_v, &psi_lambda);
+        filter.step_in_place(&mut s.free_q, &mut s.free_v, &terms.defect);
+        filter.step_in_place(&mut s.ref_q, &mut s.ref_v, &resolved.filter_input);
         ControlOutput {
             torque,
             q_desired: resolved.q_desired,
