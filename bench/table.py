@@ -18,7 +18,8 @@ ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "bench" / "out"
 
 FUNCTIONS = [
-    ("sincos", "sin/cos floor", "libm sincos of every joint angle"),
+    ("sincos", "sin/cos floor", "every joint angle: dynreg::math::sincos_array / glibc sincos"),
+    ("sincos_libm", "sin/cos, Rust libm", "every joint angle, libm::sincos one at a time"),
     ("id", "inverse dynamics", "rnea"),
     ("mass", "mass matrix", "crba"),
     ("gravity", "gravity", "computeGeneralizedGravity"),
@@ -154,7 +155,7 @@ def print_table(robots):
             p = floor_c if f == "sincos" else times.get((robot, f, "pinocchio"))
             s = floor_c if f == "sincos" else times.get((robot, f, "sympy-c"))
             verdict = ""
-            if f != "sincos" and d is not None:
+            if f not in ("sincos", "sincos_libm") and d is not None:
                 need = TARGET_SMALL.get(robot, 5) if f in ("id", "mass", "gravity") else TARGET.get(f)
                 bad = []
                 if need and p is not None and p / d < need:
@@ -169,6 +170,10 @@ def print_table(robots):
                     slow.append(f"{robot} {label}: " + ", ".join(bad))
             if f == "sincos":
                 row = [robot, label, fmt_ns(floor_rs), fmt_ns(floor_c), fmt_ns(floor_c), "", "", "1.0", "1.0", "1.0", "", "", ""]
+            elif f == "sincos_libm":
+                if d is None:
+                    continue
+                row = [robot, label, fmt_ns(d), "", "", "", "", fmt_ratio(d, floor_rs), "", "", "", "", ""]
             else:
                 row = [
                     robot, label, fmt_ns(d), fmt_ns(p), fmt_ns(s), fmt_ratio(p, d), fmt_ratio(s, d),

@@ -62,6 +62,29 @@ fn trajectory_figure(
     std::fs::write(dir.join(file), doc)
 }
 
+/// The diverging 5 ms forward-Euler run. Once its estimate has run away the closed loop blows up,
+/// and the plant integration may stop (step too small) before 20 s: then the run up to shortly
+/// before that instant is shown, and the label says so.
+fn forward_euler_5ms(config: &sim::SimConfig<2>) -> Result<(Run<2, 2>, String), sim::SimError> {
+    let label = "adaptive sampled 5 ms, forward Euler".to_string();
+    let run = |c: &sim::SimConfig<2>| {
+        scenario::adaptive_sampled(scenario::KAPPA, 5e-3, DiscreteUpdate::ForwardEuler, c)
+    };
+    match run(config) {
+        Ok(r) => Ok((r, label)),
+        Err(sim::SimError::Integrator(sim::IntegratorError::StepTooSmall { t })) => {
+            let mut shorter = *config;
+            shorter.t_end = (0.9 * t / config.dt_out).floor() * config.dt_out;
+            println!("forward Euler at 5 ms: the closed loop blew up at t = {t:.2} s");
+            Ok((
+                run(&shorter)?,
+                format!("sampled 5 ms, Euler (to {:.2} s)", shorter.t_end),
+            ))
+        }
+        Err(e) => Err(e),
+    }
+}
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = out_dir()?;
     std::fs::create_dir_all(&dir)?;
@@ -73,8 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scenario::adaptive_sampled(scenario::KAPPA, 1e-3, DiscreteUpdate::Implicit, &config)?;
     let sampled_5ms =
         scenario::adaptive_sampled(scenario::KAPPA, 5e-3, DiscreteUpdate::Implicit, &config)?;
-    let euler_5ms =
-        scenario::adaptive_sampled(scenario::KAPPA, 5e-3, DiscreteUpdate::ForwardEuler, &config)?;
+    let (euler_5ms, euler_label) = forward_euler_5ms(&config)?;
 
     scenario::write_csv(&dir.join("adaptive.csv"), &adaptive)?;
     scenario::write_csv(&dir.join("nonadaptive.csv"), &baseline)?;
@@ -178,7 +200,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("non-adaptive (computed torque)", &baseline),
         ("adaptive sampled 1 ms, implicit", &sampled_1ms),
         ("adaptive sampled 5 ms, implicit", &sampled_5ms),
-        ("adaptive sampled 5 ms, forward Euler", &euler_5ms),
+        (euler_label.as_str(), &euler_5ms),
     ];
     for (label, run) in runs {
         println!("{}", metrics_row(label, run, error(run)));

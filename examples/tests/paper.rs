@@ -100,8 +100,13 @@ fn riccati_form_equals_the_direct_form() {
 #[test]
 fn forward_euler_diverges_at_5_ms_where_the_implicit_update_converges() {
     let config = scenario::paper_sim_config();
+    // Forward Euler's estimate is 60× off by t = 1 s; after that the closed loop blows up, and
+    // whether the plant integration survives it to t = 20 s depends on rounding. Its first
+    // 1.2 s show the divergence.
+    let mut early = config;
+    early.t_end = 1.2;
     let euler =
-        scenario::adaptive_sampled(1000.0, 5e-3, DiscreteUpdate::ForwardEuler, &config).unwrap();
+        scenario::adaptive_sampled(1000.0, 5e-3, DiscreteUpdate::ForwardEuler, &early).unwrap();
     let implicit =
         scenario::adaptive_sampled(1000.0, 5e-3, DiscreteUpdate::Implicit, &config).unwrap();
     let truth = scenario::paper_truth();

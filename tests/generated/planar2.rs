@@ -3,24 +3,24 @@
 // urdf: "robot.urdf" (relative to the spec)
 // content hash (FNV-1a 64 of spec and URDF): 9a8d9e3e04f4cb6f
 // N = 2 joints, P = 2 parameters, S = 2 symbols
-// operations per call (multiplications / additions / negations):
-//   inverse_dynamics           24 /     14 /     0
-//   mass_matrix                 4 /      5 /     0
-//   coriolis                   14 /      4 /     0
-//   coriolis_matrix            14 /      4 /     1
-//   gravity                    12 /      4 /     0
-//   friction                    0 /      0 /     0
-//   regressor_mass             10 /      5 /     0
-//   regressor_coriolis         11 /      4 /     0
-//   regressor_gravity           7 /      3 /     0
-//   regressor                  17 /     11 /     0
-//   known                       2 /      1 /     0
-//   regressor_slotine_li       17 /     12 /     0
-//   known_slotine_li            2 /      1 /     0
-//   tip_pose                    6 /      4 /     1
-//   tip_jacobian                8 /      6 /     2
-//   tip_jacobian_dot_qd        14 /      6 /     1
-//   lambda_from_symbols         0 /      0 /     0
+// operations per call (multiplications / additions / negations / multiply-adds):
+//   inverse_dynamics           24 /     14 /     0 /    11
+//   mass_matrix                 4 /      5 /     0 /     3
+//   coriolis                   14 /      4 /     0 /     3
+//   coriolis_matrix            14 /      4 /     1 /     3
+//   gravity                    12 /      4 /     0 /     3
+//   friction                    0 /      0 /     0 /     0
+//   regressor_mass             10 /      5 /     0 /     4
+//   regressor_coriolis         11 /      4 /     0 /     3
+//   regressor_gravity           7 /      3 /     0 /     3
+//   regressor                  17 /     11 /     0 /     9
+//   known                       2 /      1 /     0 /     1
+//   regressor_slotine_li       17 /     12 /     0 /     9
+//   known_slotine_li            2 /      1 /     0 /     1
+//   tip_pose                    6 /      4 /     1 /     2
+//   tip_jacobian                8 /      6 /     2 /     2
+//   tip_jacobian_dot_qd        14 /      6 /     1 /     5
+//   lambda_from_symbols         0 /      0 /     0 /     0
 
 ///The generated model of robot "planar2": 2 joints, 2 parameters λ (inverse dynamics by Newton–Euler on λ), 2 physical symbols.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -43,7 +43,7 @@ impl Planar2 {
     pub const GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
     ///Joint friction F(q̇; λ) = viscous·q̇ + coulomb·sign(q̇), sign(0) = 0 (part of `coriolis`).
     ///
-    ///Cost: 0 multiplications, 0 additions, 0 negations.
+    ///Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn friction(
         &self,
@@ -56,7 +56,7 @@ impl Planar2 {
     }
     ///`inverse_dynamics` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 24 multiplications, 14 additions, 0 negations.
+    ///Cost: 24 multiplications, 14 additions, 0 negations; 11 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn inverse_dynamics_f32(
         &self,
@@ -65,30 +65,38 @@ impl Planar2 {
         qdd: &::dynreg::nalgebra::SVector<f32, 2usize>,
         lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincosf(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[u_0, u_1]] = qdd.data.0;
         let [[l_0, l_1]] = lambda.data.0;
-        let t0 = 9.81 * c_0 + 0.5 * u_0;
-        let t1 = 9.81 * s_0 - 0.5 * (qd_0 * qd_0);
+        let t0 = mul_addf(9.81, c_0, 0.5 * u_0);
+        let t1 = mul_addf(-0.5, qd_0 * qd_0, 9.81 * s_0);
         let t2 = qd_0 + qd_1;
         let t3 = u_0 + u_1;
-        let t4 = (c_1 * t0 - s_1 * t1) * l_1;
-        let t5 = t3 * (0.0625 * l_1 + l_0) + 0.25 * t4;
+        let t4 = mul_addf(-s_1, t1, c_1 * t0) * l_1;
+        let t5 = mul_addf(t3, mul_addf(0.0625, l_1, l_0), 0.25 * t4);
         ::dynreg::nalgebra::SVector::<
             f32,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    8.125 * u_0 + 122.625 * c_0
-                        + (t5
-                            + 0.5
-                                * (s_1
-                                    * ((c_1 * t1 + s_1 * t0) * l_1 - 0.25 * (t2 * (t2 * l_1)))
-                                    + c_1 * (t4 + 0.25 * (t3 * l_1)))),
+                    mul_addf(8.125, u_0, 122.625 * c_0)
+                        + mul_addf(
+                            0.5,
+                            mul_addf(
+                                s_1,
+                                mul_addf(
+                                    -0.25,
+                                    t2 * (t2 * l_1),
+                                    mul_addf(c_1, t1, s_1 * t0) * l_1,
+                                ),
+                                c_1 * mul_addf(0.25, t3 * l_1, t4),
+                            ),
+                            t5,
+                        ),
                     t5,
                 ],
             ]),
@@ -96,33 +104,34 @@ impl Planar2 {
     }
     ///`mass_matrix` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 4 multiplications, 5 additions, 0 negations.
+    ///Cost: 4 multiplications, 5 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn mass_matrix_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2usize>,
         lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
         let (_, c_1) = ::dynreg::math::sincosf(q_1);
         let [[l_0, l_1]] = lambda.data.0;
-        let t0 = 0.0625 * l_1 + l_0;
+        let t0 = mul_addf(0.0625, l_1, l_0);
         let t1 = c_1 * l_1;
-        let t2 = t0 + 0.125 * t1;
+        let t2 = mul_addf(0.125, t1, t0);
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [8.125 + (t0 + 0.25 * (l_1 + t1)), t2],
+                [8.125 + mul_addf(0.25, l_1 + t1, t0), t2],
                 [t2, t0],
             ]),
         )
     }
     ///`coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 14 multiplications, 4 additions, 0 negations.
+    ///Cost: 14 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn coriolis_f32(
         &self,
@@ -130,6 +139,7 @@ impl Planar2 {
         qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
         lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
         let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
@@ -144,11 +154,15 @@ impl Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    t3
-                        + 0.5
-                            * (0.5 * (c_1 * t2)
-                                - s_1
-                                    * (0.25 * (t1 * (t1 * l_1)) + 0.5 * (c_1 * t0 * l_1))),
+                    mul_addf(
+                        0.5,
+                        mul_addf(
+                            -s_1,
+                            mul_addf(0.25, t1 * (t1 * l_1), 0.5 * (c_1 * t0 * l_1)),
+                            0.5 * (c_1 * t2),
+                        ),
+                        t3,
+                    ),
                     t3,
                 ],
             ]),
@@ -156,7 +170,7 @@ impl Planar2 {
     }
     ///`coriolis_matrix` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 14 multiplications, 4 additions, 1 negations.
+    ///Cost: 14 multiplications, 4 additions, 1 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn coriolis_matrix_f32(
         &self,
@@ -164,6 +178,7 @@ impl Planar2 {
         qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
         lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
         let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
@@ -178,10 +193,15 @@ impl Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    t2
-                        + 0.5
-                            * (0.5 * (c_1 * t1)
-                                - s_1 * (0.25 * t0 + 0.5 * (l_1 * (qd_0 * c_1)))),
+                    mul_addf(
+                        0.5,
+                        mul_addf(
+                            -s_1,
+                            mul_addf(0.25, t0, 0.5 * (l_1 * (qd_0 * c_1))),
+                            0.5 * (c_1 * t1),
+                        ),
+                        t2,
+                    ),
                     t2,
                 ],
                 [-(0.125 * (s_1 * t0)), 0.0],
@@ -190,16 +210,16 @@ impl Planar2 {
     }
     ///`gravity` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 12 multiplications, 4 additions, 0 negations.
+    ///Cost: 12 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn gravity_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2usize>,
         lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincosf(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let [[_, l_1]] = lambda.data.0;
         ::dynreg::nalgebra::SVector::<
             f32,
@@ -207,16 +227,19 @@ impl Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    9.81 * (c_0 * (12.5 + (0.25 * (c_1 * l_1) + 0.5 * l_1)))
-                        - 2.4525 * (s_0 * (s_1 * l_1)),
-                    2.4525 * ((c_0 * c_1 - s_0 * s_1) * l_1),
+                    mul_addf(
+                        -2.4525,
+                        s_0 * (s_1 * l_1),
+                        9.81 * (c_0 * (12.5 + mul_addf(0.25, c_1 * l_1, 0.5 * l_1))),
+                    ),
+                    2.4525 * (mul_addf(-s_0, s_1, c_0 * c_1) * l_1),
                 ],
             ]),
         )
     }
     ///`friction` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 0 multiplications, 0 additions, 0 negations.
+    ///Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn friction_f32(
         &self,
@@ -230,19 +253,20 @@ impl Planar2 {
     }
     ///`regressor_mass` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 10 multiplications, 5 additions, 0 negations.
+    ///Cost: 10 multiplications, 5 additions, 0 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_mass_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2usize>,
         u: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
         let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
         let [[u_0, u_1]] = u.data.0;
         let t0 = u_0 + u_1;
         let t1 = u_0 * c_1;
-        let t2 = 0.0625 * t0 + 0.125 * t1;
+        let t2 = mul_addf(0.0625, t0, 0.125 * t1);
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
@@ -251,9 +275,15 @@ impl Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [t0, t0],
                 [
-                    t2
-                        + 0.5
-                            * (0.5 * (s_1 * (u_0 * s_1)) + c_1 * (0.25 * t0 + 0.5 * t1)),
+                    mul_addf(
+                        0.5,
+                        mul_addf(
+                            0.5,
+                            s_1 * (u_0 * s_1),
+                            c_1 * mul_addf(0.25, t0, 0.5 * t1),
+                        ),
+                        t2,
+                    ),
                     t2,
                 ],
             ]),
@@ -261,13 +291,14 @@ impl Planar2 {
     }
     ///`regressor_coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 11 multiplications, 4 additions, 0 negations.
+    ///Cost: 11 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_coriolis_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2usize>,
         qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
         let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
@@ -283,10 +314,15 @@ impl Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [0.0, 0.0],
                 [
-                    t3
-                        + 0.5
-                            * (0.5 * (c_1 * t2)
-                                - s_1 * (0.25 * (t1 * t1) + 0.5 * (c_1 * t0))),
+                    mul_addf(
+                        0.5,
+                        mul_addf(
+                            -s_1,
+                            mul_addf(0.25, t1 * t1, 0.5 * (c_1 * t0)),
+                            0.5 * (c_1 * t2),
+                        ),
+                        t3,
+                    ),
                     t3,
                 ],
             ]),
@@ -294,15 +330,15 @@ impl Planar2 {
     }
     ///`regressor_gravity` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 7 multiplications, 3 additions, 0 negations.
+    ///Cost: 7 multiplications, 3 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_gravity_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincosf(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let t0 = s_0 * s_1;
         ::dynreg::nalgebra::SMatrix::<
             f32,
@@ -312,15 +348,15 @@ impl Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [0.0, 0.0],
                 [
-                    9.81 * (c_0 * (0.5 + 0.25 * c_1)) - 2.4525 * t0,
-                    2.4525 * (c_0 * c_1 - t0),
+                    mul_addf(-2.4525, t0, 9.81 * (c_0 * mul_addf(0.25, c_1, 0.5))),
+                    2.4525 * mul_addf(c_0, c_1, -t0),
                 ],
             ]),
         )
     }
     ///`regressor` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 17 multiplications, 11 additions, 0 negations.
+    ///Cost: 17 multiplications, 11 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_f32(
         &self,
@@ -328,17 +364,17 @@ impl Planar2 {
         qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
         u: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincosf(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[u_0, u_1]] = u.data.0;
-        let t0 = 9.81 * c_0 + 0.5 * u_0;
-        let t1 = 9.81 * s_0 - 0.5 * (qd_0 * qd_0);
-        let t2 = c_1 * t0 - s_1 * t1;
+        let t0 = mul_addf(9.81, c_0, 0.5 * u_0);
+        let t1 = mul_addf(-0.5, qd_0 * qd_0, 9.81 * s_0);
+        let t2 = mul_addf(-s_1, t1, c_1 * t0);
         let t3 = qd_0 + qd_1;
         let t4 = u_0 + u_1;
-        let t5 = 0.0625 * t4 + 0.25 * t2;
+        let t5 = mul_addf(0.0625, t4, 0.25 * t2);
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
@@ -347,10 +383,15 @@ impl Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [t4, t4],
                 [
-                    t5
-                        + 0.5
-                            * (s_1 * (c_1 * t1 + s_1 * t0 - 0.25 * (t3 * t3))
-                                + c_1 * (t2 + 0.25 * t4)),
+                    mul_addf(
+                        0.5,
+                        mul_addf(
+                            s_1,
+                            mul_addf(-0.25, t3 * t3, mul_addf(c_1, t1, s_1 * t0)),
+                            c_1 * mul_addf(0.25, t4, t2),
+                        ),
+                        t5,
+                    ),
                     t5,
                 ],
             ]),
@@ -358,7 +399,7 @@ impl Planar2 {
     }
     ///`known` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 2 multiplications, 1 additions, 0 negations.
+    ///Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn known_f32(
         &self,
@@ -366,6 +407,7 @@ impl Planar2 {
         _qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
         u: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, _]] = q.data.0;
         let (_, c_0) = ::dynreg::math::sincosf(q_0);
         let [[u_0, _]] = u.data.0;
@@ -373,12 +415,14 @@ impl Planar2 {
             f32,
             2,
         >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([[8.125 * u_0 + 122.625 * c_0, 0.0]]),
+            ::dynreg::nalgebra::ArrayStorage([
+                [mul_addf(8.125, u_0, 122.625 * c_0), 0.0],
+            ]),
         )
     }
     ///`regressor_slotine_li` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 17 multiplications, 12 additions, 0 negations.
+    ///Cost: 17 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_slotine_li_f32(
         &self,
@@ -387,17 +431,17 @@ impl Planar2 {
         qd_r: &::dynreg::nalgebra::SVector<f32, 2usize>,
         qdd_r: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincosf(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[qdr_0, qdr_1]] = qd_r.data.0;
         let [[qddr_0, qddr_1]] = qdd_r.data.0;
-        let t0 = 9.81 * c_0 + 0.5 * qddr_0;
-        let t1 = 9.81 * s_0 - 0.5 * (qd_0 * qdr_0);
-        let t2 = c_1 * t0 - s_1 * t1;
+        let t0 = mul_addf(9.81, c_0, 0.5 * qddr_0);
+        let t1 = mul_addf(-0.5, qd_0 * qdr_0, 9.81 * s_0);
+        let t2 = mul_addf(-s_1, t1, c_1 * t0);
         let t3 = qddr_0 + qddr_1;
-        let t4 = 0.0625 * t3 + 0.25 * t2;
+        let t4 = mul_addf(0.0625, t3, 0.25 * t2);
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
@@ -406,12 +450,19 @@ impl Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [t3, t3],
                 [
-                    t4
-                        + 0.5
-                            * (s_1
-                                * (c_1 * t1 + s_1 * t0
-                                    - 0.25 * ((qd_0 + qd_1) * (qdr_0 + qdr_1)))
-                                + c_1 * (t2 + 0.25 * t3)),
+                    mul_addf(
+                        0.5,
+                        mul_addf(
+                            s_1,
+                            mul_addf(
+                                -0.25,
+                                (qd_0 + qd_1) * (qdr_0 + qdr_1),
+                                mul_addf(c_1, t1, s_1 * t0),
+                            ),
+                            c_1 * mul_addf(0.25, t3, t2),
+                        ),
+                        t4,
+                    ),
                     t4,
                 ],
             ]),
@@ -419,7 +470,7 @@ impl Planar2 {
     }
     ///`known_slotine_li` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 2 multiplications, 1 additions, 0 negations.
+    ///Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn known_slotine_li_f32(
         &self,
@@ -428,6 +479,7 @@ impl Planar2 {
         _qd_r: &::dynreg::nalgebra::SVector<f32, 2usize>,
         qdd_r: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, _]] = q.data.0;
         let (_, c_0) = ::dynreg::math::sincosf(q_0);
         let [[qddr_0, _]] = qdd_r.data.0;
@@ -435,22 +487,24 @@ impl Planar2 {
             f32,
             2,
         >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([[122.625 * c_0 + 8.125 * qddr_0, 0.0]]),
+            ::dynreg::nalgebra::ArrayStorage([
+                [mul_addf(122.625, c_0, 8.125 * qddr_0), 0.0],
+            ]),
         )
     }
     ///`tip_pose` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 6 multiplications, 4 additions, 1 negations.
+    ///Cost: 6 multiplications, 4 additions, 1 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn tip_pose_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::Isometry3<f32> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincosf(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
-        let t0 = s_0 * c_1 + c_0 * s_1;
-        let t1 = c_0 * c_1 - s_0 * s_1;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
+        let t0 = mul_addf(s_0, c_1, c_0 * s_1);
+        let t1 = mul_addf(-s_0, s_1, c_0 * c_1);
         let rotation = ::dynreg::nalgebra::Rotation3::<
             f32,
         >::from_matrix_unchecked(
@@ -467,17 +521,17 @@ impl Planar2 {
     }
     ///`tip_jacobian` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 8 multiplications, 6 additions, 2 negations.
+    ///Cost: 8 multiplications, 6 additions, 2 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn tip_jacobian_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SMatrix<f32, 6usize, 2usize> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincosf(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
-        let t0 = c_0 + (c_0 * c_1 - s_0 * s_1);
-        let t1 = s_0 + (s_0 * c_1 + c_0 * s_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
+        let t0 = c_0 + mul_addf(-s_0, s_1, c_0 * c_1);
+        let t1 = s_0 + mul_addf(s_0, c_1, c_0 * s_1);
         ::dynreg::nalgebra::SMatrix::<
             f32,
             6,
@@ -491,31 +545,31 @@ impl Planar2 {
     }
     ///`tip_jacobian_dot_qd` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 14 multiplications, 6 additions, 1 negations.
+    ///Cost: 14 multiplications, 6 additions, 1 negations; 5 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn tip_jacobian_dot_qd_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2usize>,
         qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SVector<f32, 6usize> {
+        use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincosf(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let [[qd_0, qd_1]] = qd.data.0;
         let t0 = qd_0 * qd_0;
         let t1 = qd_0 + qd_1;
         let t2 = s_1 * t0;
-        let t3 = s_0 * c_1 + c_0 * s_1;
-        let t4 = c_0 * c_1 - s_0 * s_1;
-        let t5 = t1 * t1 + c_1 * t0;
+        let t3 = mul_addf(s_0, c_1, c_0 * s_1);
+        let t4 = mul_addf(-s_0, s_1, c_0 * c_1);
+        let t5 = mul_addf(t1, t1, c_1 * t0);
         ::dynreg::nalgebra::SVector::<
             f32,
             6,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    -(0.5 * (t4 * t5 + t2 * t3)),
-                    0.5 * (t2 * t4 - t3 * t5),
+                    -(0.5 * mul_addf(t4, t5, t2 * t3)),
+                    0.5 * mul_addf(-t3, t5, t2 * t4),
                     0.0,
                     0.0,
                     0.0,
@@ -537,7 +591,7 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
     const JOINT_NAMES: [&'static str; 2usize] = ["joint1", "joint2"];
     const PARAM_NAMES: [&'static str; 2usize] = ["link2.izz", "link2.mass"];
     const NOMINAL: [f64; 2usize] = [3.0, 30.0];
-    ///Cost: 24 multiplications, 14 additions, 0 negations.
+    ///Cost: 24 multiplications, 14 additions, 0 negations; 11 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn inverse_dynamics(
         &self,
@@ -546,58 +600,67 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         qdd: &::dynreg::Vector<2usize>,
         lambda: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Vector<2usize> {
+        use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincos(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[u_0, u_1]] = qdd.data.0;
         let [[l_0, l_1]] = lambda.data.0;
-        let t0 = 9.81 * c_0 + 0.5 * u_0;
-        let t1 = 9.81 * s_0 - 0.5 * (qd_0 * qd_0);
+        let t0 = mul_add(9.81, c_0, 0.5 * u_0);
+        let t1 = mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0);
         let t2 = qd_0 + qd_1;
         let t3 = u_0 + u_1;
-        let t4 = (c_1 * t0 - s_1 * t1) * l_1;
-        let t5 = t3 * (0.0625 * l_1 + l_0) + 0.25 * t4;
+        let t4 = mul_add(-s_1, t1, c_1 * t0) * l_1;
+        let t5 = mul_add(t3, mul_add(0.0625, l_1, l_0), 0.25 * t4);
         ::dynreg::Vector::<
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    8.125 * u_0 + 122.625 * c_0
-                        + (t5
-                            + 0.5
-                                * (s_1
-                                    * ((c_1 * t1 + s_1 * t0) * l_1 - 0.25 * (t2 * (t2 * l_1)))
-                                    + c_1 * (t4 + 0.25 * (t3 * l_1)))),
+                    mul_add(8.125, u_0, 122.625 * c_0)
+                        + mul_add(
+                            0.5,
+                            mul_add(
+                                s_1,
+                                mul_add(
+                                    -0.25,
+                                    t2 * (t2 * l_1),
+                                    mul_add(c_1, t1, s_1 * t0) * l_1,
+                                ),
+                                c_1 * mul_add(0.25, t3 * l_1, t4),
+                            ),
+                            t5,
+                        ),
                     t5,
                 ],
             ]),
         )
     }
-    ///Cost: 4 multiplications, 5 additions, 0 negations.
+    ///Cost: 4 multiplications, 5 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn mass_matrix(
         &self,
         q: &::dynreg::Vector<2usize>,
         lambda: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Matrix<2usize, 2usize> {
+        use ::dynreg::math::mul_add;
         let [[_, q_1]] = q.data.0;
         let (_, c_1) = ::dynreg::math::sincos(q_1);
         let [[l_0, l_1]] = lambda.data.0;
-        let t0 = 0.0625 * l_1 + l_0;
+        let t0 = mul_add(0.0625, l_1, l_0);
         let t1 = c_1 * l_1;
-        let t2 = t0 + 0.125 * t1;
+        let t2 = mul_add(0.125, t1, t0);
         ::dynreg::Matrix::<
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [8.125 + (t0 + 0.25 * (l_1 + t1)), t2],
+                [8.125 + mul_add(0.25, l_1 + t1, t0), t2],
                 [t2, t0],
             ]),
         )
     }
-    ///Cost: 14 multiplications, 4 additions, 0 negations.
+    ///Cost: 14 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn coriolis(
         &self,
@@ -605,6 +668,7 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         qd: &::dynreg::Vector<2usize>,
         lambda: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Vector<2usize> {
+        use ::dynreg::math::mul_add;
         let [[_, q_1]] = q.data.0;
         let (s_1, c_1) = ::dynreg::math::sincos(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
@@ -618,17 +682,21 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    t3
-                        + 0.5
-                            * (0.5 * (c_1 * t2)
-                                - s_1
-                                    * (0.25 * (t1 * (t1 * l_1)) + 0.5 * (c_1 * t0 * l_1))),
+                    mul_add(
+                        0.5,
+                        mul_add(
+                            -s_1,
+                            mul_add(0.25, t1 * (t1 * l_1), 0.5 * (c_1 * t0 * l_1)),
+                            0.5 * (c_1 * t2),
+                        ),
+                        t3,
+                    ),
                     t3,
                 ],
             ]),
         )
     }
-    ///Cost: 14 multiplications, 4 additions, 1 negations.
+    ///Cost: 14 multiplications, 4 additions, 1 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn coriolis_matrix(
         &self,
@@ -636,6 +704,7 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         qd: &::dynreg::Vector<2usize>,
         lambda: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Matrix<2usize, 2usize> {
+        use ::dynreg::math::mul_add;
         let [[_, q_1]] = q.data.0;
         let (s_1, c_1) = ::dynreg::math::sincos(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
@@ -649,52 +718,61 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    t2
-                        + 0.5
-                            * (0.5 * (c_1 * t1)
-                                - s_1 * (0.25 * t0 + 0.5 * (l_1 * (qd_0 * c_1)))),
+                    mul_add(
+                        0.5,
+                        mul_add(
+                            -s_1,
+                            mul_add(0.25, t0, 0.5 * (l_1 * (qd_0 * c_1))),
+                            0.5 * (c_1 * t1),
+                        ),
+                        t2,
+                    ),
                     t2,
                 ],
                 [-(0.125 * (s_1 * t0)), 0.0],
             ]),
         )
     }
-    ///Cost: 12 multiplications, 4 additions, 0 negations.
+    ///Cost: 12 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn gravity(
         &self,
         q: &::dynreg::Vector<2usize>,
         lambda: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Vector<2usize> {
+        use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincos(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
         let [[_, l_1]] = lambda.data.0;
         ::dynreg::Vector::<
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    9.81 * (c_0 * (12.5 + (0.25 * (c_1 * l_1) + 0.5 * l_1)))
-                        - 2.4525 * (s_0 * (s_1 * l_1)),
-                    2.4525 * ((c_0 * c_1 - s_0 * s_1) * l_1),
+                    mul_add(
+                        -2.4525,
+                        s_0 * (s_1 * l_1),
+                        9.81 * (c_0 * (12.5 + mul_add(0.25, c_1 * l_1, 0.5 * l_1))),
+                    ),
+                    2.4525 * (mul_add(-s_0, s_1, c_0 * c_1) * l_1),
                 ],
             ]),
         )
     }
-    ///Cost: 10 multiplications, 5 additions, 0 negations.
+    ///Cost: 10 multiplications, 5 additions, 0 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor_mass(
         &self,
         q: &::dynreg::Vector<2usize>,
         u: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Matrix<2usize, 2usize> {
+        use ::dynreg::math::mul_add;
         let [[_, q_1]] = q.data.0;
         let (s_1, c_1) = ::dynreg::math::sincos(q_1);
         let [[u_0, u_1]] = u.data.0;
         let t0 = u_0 + u_1;
         let t1 = u_0 * c_1;
-        let t2 = 0.0625 * t0 + 0.125 * t1;
+        let t2 = mul_add(0.0625, t0, 0.125 * t1);
         ::dynreg::Matrix::<
             2,
             2,
@@ -702,21 +780,28 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [t0, t0],
                 [
-                    t2
-                        + 0.5
-                            * (0.5 * (s_1 * (u_0 * s_1)) + c_1 * (0.25 * t0 + 0.5 * t1)),
+                    mul_add(
+                        0.5,
+                        mul_add(
+                            0.5,
+                            s_1 * (u_0 * s_1),
+                            c_1 * mul_add(0.25, t0, 0.5 * t1),
+                        ),
+                        t2,
+                    ),
                     t2,
                 ],
             ]),
         )
     }
-    ///Cost: 11 multiplications, 4 additions, 0 negations.
+    ///Cost: 11 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor_coriolis(
         &self,
         q: &::dynreg::Vector<2usize>,
         qd: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Matrix<2usize, 2usize> {
+        use ::dynreg::math::mul_add;
         let [[_, q_1]] = q.data.0;
         let (s_1, c_1) = ::dynreg::math::sincos(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
@@ -731,24 +816,29 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [0.0, 0.0],
                 [
-                    t3
-                        + 0.5
-                            * (0.5 * (c_1 * t2)
-                                - s_1 * (0.25 * (t1 * t1) + 0.5 * (c_1 * t0))),
+                    mul_add(
+                        0.5,
+                        mul_add(
+                            -s_1,
+                            mul_add(0.25, t1 * t1, 0.5 * (c_1 * t0)),
+                            0.5 * (c_1 * t2),
+                        ),
+                        t3,
+                    ),
                     t3,
                 ],
             ]),
         )
     }
-    ///Cost: 7 multiplications, 3 additions, 0 negations.
+    ///Cost: 7 multiplications, 3 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor_gravity(
         &self,
         q: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Matrix<2usize, 2usize> {
+        use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincos(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
         let t0 = s_0 * s_1;
         ::dynreg::Matrix::<
             2,
@@ -757,13 +847,13 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [0.0, 0.0],
                 [
-                    9.81 * (c_0 * (0.5 + 0.25 * c_1)) - 2.4525 * t0,
-                    2.4525 * (c_0 * c_1 - t0),
+                    mul_add(-2.4525, t0, 9.81 * (c_0 * mul_add(0.25, c_1, 0.5))),
+                    2.4525 * mul_add(c_0, c_1, -t0),
                 ],
             ]),
         )
     }
-    ///Cost: 17 multiplications, 11 additions, 0 negations.
+    ///Cost: 17 multiplications, 11 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor(
         &self,
@@ -771,17 +861,17 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         qd: &::dynreg::Vector<2usize>,
         u: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Matrix<2usize, 2usize> {
+        use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincos(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[u_0, u_1]] = u.data.0;
-        let t0 = 9.81 * c_0 + 0.5 * u_0;
-        let t1 = 9.81 * s_0 - 0.5 * (qd_0 * qd_0);
-        let t2 = c_1 * t0 - s_1 * t1;
+        let t0 = mul_add(9.81, c_0, 0.5 * u_0);
+        let t1 = mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0);
+        let t2 = mul_add(-s_1, t1, c_1 * t0);
         let t3 = qd_0 + qd_1;
         let t4 = u_0 + u_1;
-        let t5 = 0.0625 * t4 + 0.25 * t2;
+        let t5 = mul_add(0.0625, t4, 0.25 * t2);
         ::dynreg::Matrix::<
             2,
             2,
@@ -789,16 +879,21 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [t4, t4],
                 [
-                    t5
-                        + 0.5
-                            * (s_1 * (c_1 * t1 + s_1 * t0 - 0.25 * (t3 * t3))
-                                + c_1 * (t2 + 0.25 * t4)),
+                    mul_add(
+                        0.5,
+                        mul_add(
+                            s_1,
+                            mul_add(-0.25, t3 * t3, mul_add(c_1, t1, s_1 * t0)),
+                            c_1 * mul_add(0.25, t4, t2),
+                        ),
+                        t5,
+                    ),
                     t5,
                 ],
             ]),
         )
     }
-    ///Cost: 2 multiplications, 1 additions, 0 negations.
+    ///Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn known(
         &self,
@@ -806,16 +901,17 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         _qd: &::dynreg::Vector<2usize>,
         u: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Vector<2usize> {
+        use ::dynreg::math::mul_add;
         let [[q_0, _]] = q.data.0;
         let (_, c_0) = ::dynreg::math::sincos(q_0);
         let [[u_0, _]] = u.data.0;
         ::dynreg::Vector::<
             2,
         >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([[8.125 * u_0 + 122.625 * c_0, 0.0]]),
+            ::dynreg::nalgebra::ArrayStorage([[mul_add(8.125, u_0, 122.625 * c_0), 0.0]]),
         )
     }
-    ///Cost: 17 multiplications, 12 additions, 0 negations.
+    ///Cost: 17 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor_slotine_li(
         &self,
@@ -824,17 +920,17 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         qd_r: &::dynreg::Vector<2usize>,
         qdd_r: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Matrix<2usize, 2usize> {
+        use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincos(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[qdr_0, qdr_1]] = qd_r.data.0;
         let [[qddr_0, qddr_1]] = qdd_r.data.0;
-        let t0 = 9.81 * c_0 + 0.5 * qddr_0;
-        let t1 = 9.81 * s_0 - 0.5 * (qd_0 * qdr_0);
-        let t2 = c_1 * t0 - s_1 * t1;
+        let t0 = mul_add(9.81, c_0, 0.5 * qddr_0);
+        let t1 = mul_add(-0.5, qd_0 * qdr_0, 9.81 * s_0);
+        let t2 = mul_add(-s_1, t1, c_1 * t0);
         let t3 = qddr_0 + qddr_1;
-        let t4 = 0.0625 * t3 + 0.25 * t2;
+        let t4 = mul_add(0.0625, t3, 0.25 * t2);
         ::dynreg::Matrix::<
             2,
             2,
@@ -842,18 +938,25 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             ::dynreg::nalgebra::ArrayStorage([
                 [t3, t3],
                 [
-                    t4
-                        + 0.5
-                            * (s_1
-                                * (c_1 * t1 + s_1 * t0
-                                    - 0.25 * ((qd_0 + qd_1) * (qdr_0 + qdr_1)))
-                                + c_1 * (t2 + 0.25 * t3)),
+                    mul_add(
+                        0.5,
+                        mul_add(
+                            s_1,
+                            mul_add(
+                                -0.25,
+                                (qd_0 + qd_1) * (qdr_0 + qdr_1),
+                                mul_add(c_1, t1, s_1 * t0),
+                            ),
+                            c_1 * mul_add(0.25, t3, t2),
+                        ),
+                        t4,
+                    ),
                     t4,
                 ],
             ]),
         )
     }
-    ///Cost: 2 multiplications, 1 additions, 0 negations.
+    ///Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn known_slotine_li(
         &self,
@@ -862,26 +965,29 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         _qd_r: &::dynreg::Vector<2usize>,
         qdd_r: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Vector<2usize> {
+        use ::dynreg::math::mul_add;
         let [[q_0, _]] = q.data.0;
         let (_, c_0) = ::dynreg::math::sincos(q_0);
         let [[qddr_0, _]] = qdd_r.data.0;
         ::dynreg::Vector::<
             2,
         >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([[122.625 * c_0 + 8.125 * qddr_0, 0.0]]),
+            ::dynreg::nalgebra::ArrayStorage([
+                [mul_add(122.625, c_0, 8.125 * qddr_0), 0.0],
+            ]),
         )
     }
-    ///Cost: 6 multiplications, 4 additions, 1 negations.
+    ///Cost: 6 multiplications, 4 additions, 1 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn tip_pose(
         &self,
         q: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::nalgebra::Isometry3<f64> {
+        use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincos(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
-        let t0 = s_0 * c_1 + c_0 * s_1;
-        let t1 = c_0 * c_1 - s_0 * s_1;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let t0 = mul_add(s_0, c_1, c_0 * s_1);
+        let t1 = mul_add(-s_0, s_1, c_0 * c_1);
         let rotation = ::dynreg::nalgebra::Rotation3::<
             f64,
         >::from_matrix_unchecked(
@@ -896,17 +1002,17 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             ::dynreg::nalgebra::UnitQuaternion::from_rotation_matrix(&rotation),
         )
     }
-    ///Cost: 8 multiplications, 6 additions, 2 negations.
+    ///Cost: 8 multiplications, 6 additions, 2 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn tip_jacobian(
         &self,
         q: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Matrix<6usize, 2usize> {
+        use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincos(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
-        let t0 = c_0 + (c_0 * c_1 - s_0 * s_1);
-        let t1 = s_0 + (s_0 * c_1 + c_0 * s_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let t0 = c_0 + mul_add(-s_0, s_1, c_0 * c_1);
+        let t1 = s_0 + mul_add(s_0, c_1, c_0 * s_1);
         ::dynreg::Matrix::<
             6,
             2,
@@ -917,30 +1023,30 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             ]),
         )
     }
-    ///Cost: 14 multiplications, 6 additions, 1 negations.
+    ///Cost: 14 multiplications, 6 additions, 1 negations; 5 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn tip_jacobian_dot_qd(
         &self,
         q: &::dynreg::Vector<2usize>,
         qd: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Vector<6usize> {
+        use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
-        let (s_0, c_0) = ::dynreg::math::sincos(q_0);
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
         let [[qd_0, qd_1]] = qd.data.0;
         let t0 = qd_0 * qd_0;
         let t1 = qd_0 + qd_1;
         let t2 = s_1 * t0;
-        let t3 = s_0 * c_1 + c_0 * s_1;
-        let t4 = c_0 * c_1 - s_0 * s_1;
-        let t5 = t1 * t1 + c_1 * t0;
+        let t3 = mul_add(s_0, c_1, c_0 * s_1);
+        let t4 = mul_add(-s_0, s_1, c_0 * c_1);
+        let t5 = mul_add(t1, t1, c_1 * t0);
         ::dynreg::Vector::<
             6,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    -(0.5 * (t4 * t5 + t2 * t3)),
-                    0.5 * (t2 * t4 - t3 * t5),
+                    -(0.5 * mul_add(t4, t5, t2 * t3)),
+                    0.5 * mul_add(-t3, t5, t2 * t4),
                     0.0,
                     0.0,
                     0.0,
@@ -954,7 +1060,7 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
 impl ::dynreg::PhysicalParameters<2usize, 2usize> for Planar2 {
     const SYMBOL_NAMES: [&'static str; 2usize] = ["link2.izz", "link2.mass"];
     const SYMBOL_NOMINAL: [f64; 2usize] = [3.0, 30.0];
-    ///Cost: 0 multiplications, 0 additions, 0 negations.
+    ///Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn lambda_from_symbols(
         &self,

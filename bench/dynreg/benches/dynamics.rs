@@ -6,7 +6,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use dynreg::Manipulator;
-use dynreg_bench::{check, forward_dynamics, read_states, sincos_all};
+use dynreg_bench::{check, forward_dynamics, read_states, sincos_all, sincos_all_libm};
 
 fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
     c: &mut Criterion,
@@ -35,6 +35,13 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
         b.iter(|| {
             for x in s {
                 black_box(sincos_all(black_box(&x.q)));
+            }
+        })
+    });
+    g.bench_function("sincos_libm", |b| {
+        b.iter(|| {
+            for x in s {
+                black_box(sincos_all_libm(black_box(&x.q)));
             }
         })
     });

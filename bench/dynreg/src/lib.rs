@@ -155,7 +155,12 @@ pub fn forward_dynamics<const N: usize, const P: usize, M: Manipulator<N, P>>(
 /// function of q that needs them all.
 #[inline]
 pub fn sincos_all<const N: usize>(q: &Vector<N>) -> [(f64, f64); N] {
-    core::array::from_fn(|i| dynreg::math::sincos(q[i]))
+    dynreg::math::sincos_array(q.data.0[0])
+}
+
+/// The same angles through libm one at a time: what the floor was before dynreg's own kernel.
+pub fn sincos_all_libm<const N: usize>(q: &Vector<N>) -> [(f64, f64); N] {
+    core::array::from_fn(|i| libm::sincos(q[i]))
 }
 
 /// Largest difference to Pinocchio over the states at the model's nominal λ, per function (the

@@ -245,6 +245,8 @@ fn ret_type(ret: &Ret, precision: Precision) -> TokenStream {
 struct Emitted {
     tokens: TokenStream,
     count: OpCount,
+    /// Multiply–add pairs printed as one `mul_add`.
+    fused: usize,
 }
 
 fn emit_function(
@@ -264,6 +266,13 @@ fn emit_function(
     let mut used: Vec<Var> = body.vars().to_vec();
     used.sort();
     let mut code = String::new();
+    if body.fused() > 0 {
+        let name = match precision {
+            Precision::F64 => "mul_add",
+            Precision::F32 => "mul_addf",
+        };
+        code.push_str(&format!("use ::dynreg::math::{name};\n"));
+    }
     let mut params = Vec::new();
     for &arg in sig.args {
         let size = if arg == Arg::Lambda {
@@ -312,15 +321,32 @@ fn emit_function(
             "let [[{}]] = {name}.data.0;\n",
             pattern.join(", ")
         ));
-        for i in sincos {
-            // Bind only the halves that are read, so that no binding is unused.
-            let sin = used.contains(&Var::Sin(i)).then(|| format!("s_{i}"));
-            let cos = used.contains(&Var::Cos(i)).then(|| format!("c_{i}"));
-            code.push_str(&format!(
-                "let ({}, {}) = ::dynreg::math::{sincos_fn}(q_{i});\n",
-                sin.unwrap_or_else(|| "_".to_string()),
-                cos.unwrap_or_else(|| "_".to_string())
-            ));
+        // Bind only the halves that are read, so that no binding is unused.
+        let pairs: Vec<String> = sincos
+            .iter()
+            .map(|&i| {
+                let sin = used.contains(&Var::Sin(i)).then(|| format!("s_{i}"));
+                let cos = used.contains(&Var::Cos(i)).then(|| format!("c_{i}"));
+                format!(
+                    "({}, {})",
+                    sin.unwrap_or_else(|| "_".to_string()),
+                    cos.unwrap_or_else(|| "_".to_string())
+                )
+            })
+            .collect();
+        let angles: Vec<String> = sincos.iter().map(|i| format!("q_{i}")).collect();
+        match pairs.len() {
+            0 => {}
+            1 => code.push_str(&format!(
+                "let {} = ::dynreg::math::{sincos_fn}({});\n",
+                pairs[0], angles[0]
+            )),
+            // All angles in one call: one range check, and the kernel can run in SIMD lanes.
+            _ => code.push_str(&format!(
+                "let [{}] = ::dynreg::math::{sincos_fn}_array([{}]);\n",
+                pairs.join(", "),
+                angles.join(", ")
+            )),
         }
         if arg == Arg::Qd {
             for &v in &used {
@@ -389,8 +415,10 @@ fn emit_function(
             quote!(#ident: &#ty)
         })
         .collect();
+    let fused = body.fused();
     let counts = format!(
-        "Cost: {} multiplications, {} additions, {} negations.",
+        "Cost: {} multiplications, {} additions, {} negations; {fused} multiply–add pairs \
+         through `mul_add` (fused where the target has FMA).",
         count.mul, count.add, count.neg
     );
     let doc = match (precision, sig.doc.is_empty()) {
@@ -414,7 +442,11 @@ fn emit_function(
         #[inline]
         #vis fn #fn_name(&self, #(#params_tokens),*) -> #ret_ty #body_tokens
     };
-    Ok(Emitted { tokens, count })
+    Ok(Emitted {
+        tokens,
+        count,
+        fused,
+    })
 }
 
 fn arg_prefix(arg: Arg) -> &'static str {
@@ -502,7 +534,7 @@ pub fn emit_with(
             .ok_or_else(|| format!("internal: function {} was not derived", sig.name))?;
         let public = sig.name == "friction";
         let e = emit_function(d, f, sig, public, Precision::F64)?;
-        counts.push((sig.name, e.count));
+        counts.push((sig.name, e.count, e.fused));
         if options.f32 && sig.name != "lambda_from_symbols" {
             single_fns.push(emit_function(d, f, sig, true, Precision::F32)?.tokens);
         }
@@ -574,10 +606,12 @@ pub fn emit_with(
     header.push_str(&format!(
         "// N = {n} joints, P = {p} parameters, S = {s} symbols\n"
     ));
-    header.push_str("// operations per call (multiplications / additions / negations):\n");
-    for (name, c) in &counts {
+    header.push_str(
+        "// operations per call (multiplications / additions / negations / multiply-adds):\n",
+    );
+    for (name, c, fused) in &counts {
         header.push_str(&format!(
-            "//   {name:<22} {:>6} / {:>6} / {:>5}\n",
+            "//   {name:<22} {:>6} / {:>6} / {:>5} / {fused:>5}\n",
             c.mul, c.add, c.neg
         ));
     }

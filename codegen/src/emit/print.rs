@@ -76,12 +76,26 @@ pub struct Body {
     statements: String,
     repr: HashMap<NodeId, (String, u8)>,
     vars: Vec<Var>,
+    fused: usize,
+}
+
+/// A product printed inline, kept as its two operands so that a sum using it can print
+/// `mul_add(x, y, c)` instead of `x * y + c`.
+struct InlineProduct {
+    left: String,
+    left_neg: String,
+    right: String,
 }
 
 impl Body {
     /// The statements of `outputs`; constants printed as f32 literals when `single` is set.
+    /// A sum with an inline product as an operand is printed as `mul_add` (or `mul_addf`), which
+    /// the caller brings into scope: one fused instruction where the target has FMA.
     pub fn new(g: &Graph, outputs: &[NodeId], single: bool) -> Body {
         let literal = if single { float32 } else { float };
+        let mul_add = if single { "mul_addf" } else { "mul_add" };
+        let mut products: HashMap<NodeId, InlineProduct> = HashMap::new();
+        let mut fused = 0usize;
         let live = g.reachable(outputs);
         let mut uses: HashMap<NodeId, usize> = HashMap::new();
         for &o in outputs {
@@ -126,6 +140,19 @@ impl Body {
                     } else {
                         tb.clone()
                     };
+                    let left_neg = match g.node(a) {
+                        Node::Const(bits) => literal(-f64::from_bits(bits)),
+                        _ if *pa < ATOM => format!("-({ta})"),
+                        _ => format!("-{ta}"),
+                    };
+                    products.insert(
+                        id,
+                        InlineProduct {
+                            left: ta.clone(),
+                            left_neg,
+                            right: tb.clone(),
+                        },
+                    );
                     (
                         format!("{left} * {right}"),
                         MUL,
@@ -150,9 +177,36 @@ impl Body {
                             _ => None,
                         }
                     };
+                    // The operands of x if it is a product printed inline (used once).
+                    let product = |x: NodeId| -> Option<&InlineProduct> {
+                        (repr[&x].1 == MUL).then(|| products.get(&x)).flatten()
+                    };
+                    // The same for x = −(product) printed inline.
+                    let negated_product = |x: NodeId| -> Option<&InlineProduct> {
+                        match g.node(x) {
+                            Node::Neg(inner) if inlined_neg.get(&x) == Some(&true) => {
+                                product(inner)
+                            }
+                            _ => None,
+                        }
+                    };
                     let (ta, _) = &repr[&a];
                     let (tb, pb) = &repr[&b];
-                    if let Some(x) = negated(b) {
+                    let fma = |x: &str, y: &str, c: &str| format!("{mul_add}({x}, {y}, {c})");
+                    // Negated products first: fused, their sign costs nothing.
+                    let fused_text = if let Some(p) = negated_product(b) {
+                        Some(fma(&p.left_neg, &p.right, ta))
+                    } else if let Some(p) = negated_product(a) {
+                        Some(fma(&p.left_neg, &p.right, tb))
+                    } else if let Some(p) = product(a) {
+                        Some(fma(&p.left, &p.right, tb))
+                    } else {
+                        product(b).map(|p| fma(&p.left, &p.right, ta))
+                    };
+                    if let Some(text) = fused_text {
+                        fused += 1;
+                        (text, ATOM, d)
+                    } else if let Some(x) = negated(b) {
                         (format!("{ta} - {x}"), ADD, d)
                     } else if let Some(x) = negated(a) {
                         (format!("{tb} - {x}"), ADD, d)
@@ -197,7 +251,13 @@ impl Body {
             statements,
             repr,
             vars,
+            fused,
         }
+    }
+
+    /// How many sums were printed as `mul_add`.
+    pub fn fused(&self) -> usize {
+        self.fused
     }
 
     pub fn statements(&self) -> String {
