@@ -2,7 +2,8 @@
 //!
 //! sin/cos of joint angles are the floor of every generated function, so `sincos` has its own
 //! branch-free kernel for the arguments joints have (|x| < 2^20·π/2): one Cody–Waite reduction by
-//! π/2 and polynomials on |r| ≤ π/4, within an ulp of libm (tested). Being
+//! π/2 and polynomials on |r| ≤ π/4, through `mul_add` (fused where the build has FMA), within
+//! an ulp of libm either way (tested in CI both ways). Being
 //! straight-line it inlines, and `sincos_array` lets the compiler evaluate several angles in SIMD
 //! lanes. Larger, infinite or NaN arguments go to libm.
 
@@ -42,20 +43,27 @@ const COS_COEFFS: [f64; 6] = [
 #[inline(always)]
 fn estrin5(a: &[f64; 6], z: f64, z2: f64) -> f64 {
     let z4 = z2 * z2;
-    (a[0] + a[1] * z) + z2 * (a[2] + a[3] * z) + z4 * (a[4] + a[5] * z)
+    let low = mul_add(a[1], z, a[0]);
+    let mid = mul_add(a[3], z, a[2]);
+    let high = mul_add(a[5], z, a[4]);
+    mul_add(z4, high, mul_add(z2, mid, low))
 }
 
 /// sin and cos of |x| < `KERNEL_LIMIT`, without branches.
 #[inline(always)]
 fn sincos_kernel(x: f64) -> (f64, f64) {
-    let shifted = x * FRAC_2_PI + ROUND_TO_INTEGER;
+    let shifted = mul_add(x, FRAC_2_PI, ROUND_TO_INTEGER);
     let k = shifted - ROUND_TO_INTEGER;
     // k mod 4, also for negative k: the low bits of 1.5·2^52 + k.
     let quadrant = shifted.to_bits();
-    let r = ((x - k * HALF_PI_HI) - k * HALF_PI_MID) - k * HALF_PI_LO;
+    let r = mul_add(
+        -k,
+        HALF_PI_LO,
+        mul_add(-k, HALF_PI_MID, mul_add(-k, HALF_PI_HI, x)),
+    );
     let z = r * r;
     let z2 = z * z;
-    let sin_r = r + r * z * estrin5(&SIN_COEFFS, z, z2);
+    let sin_r = mul_add(r * z, estrin5(&SIN_COEFFS, z, z2), r);
     let cos_tail = z2 * estrin5(&COS_COEFFS, z, z2);
     // 1 − z/2 with its rounding error carried into the tail, so cos stays within an ulp.
     let half_z = 0.5 * z;
