@@ -4,21 +4,21 @@
 // content hash (FNV-1a 64 of spec and URDF): 9a8d9e3e04f4cb6f
 // N = 2 joints, P = 2 parameters, S = 2 symbols
 // operations per call (multiplications / additions / negations / multiply-adds):
-//   inverse_dynamics           24 /     14 /     0 /    11
+//   inverse_dynamics           19 /     12 /     0 /     9
 //   mass_matrix                 4 /      5 /     0 /     3
-//   coriolis                   14 /      4 /     0 /     3
-//   coriolis_matrix            14 /      4 /     1 /     3
-//   gravity                    12 /      4 /     0 /     3
+//   coriolis                    7 /      2 /     0 /     1
+//   coriolis_matrix             6 /      2 /     1 /     0
+//   gravity                     7 /      3 /     0 /     2
 //   friction                    0 /      0 /     0 /     0
-//   regressor_mass             10 /      5 /     0 /     4
-//   regressor_coriolis         11 /      4 /     0 /     3
-//   regressor_gravity           7 /      3 /     0 /     3
-//   regressor                  17 /     11 /     0 /     9
+//   regressor_mass              6 /      4 /     0 /     3
+//   regressor_coriolis          6 /      2 /     0 /     1
+//   regressor_gravity           4 /      2 /     0 /     2
+//   regressor                  14 /      9 /     0 /     6
 //   known                       2 /      1 /     0 /     1
-//   regressor_slotine_li       17 /     12 /     0 /     9
+//   regressor_slotine_li       14 /     10 /     0 /     6
 //   known_slotine_li            2 /      1 /     0 /     1
 //   tip_pose                    6 /      4 /     1 /     2
-//   tip_jacobian                8 /      6 /     2 /     2
+//   tip_jacobian                8 /      6 /     1 /     4
 //   tip_jacobian_dot_qd        14 /      6 /     1 /     5
 //   lambda_from_symbols         0 /      0 /     0 /     0
 
@@ -56,7 +56,7 @@ impl Planar2 {
     }
     ///`inverse_dynamics` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 24 multiplications, 14 additions, 0 negations; 11 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 19 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn inverse_dynamics_f32(
         &self,
@@ -72,32 +72,28 @@ impl Planar2 {
         let [[u_0, u_1]] = qdd.data.0;
         let [[l_0, l_1]] = lambda.data.0;
         let t0 = mul_addf(9.81, c_0, 0.5 * u_0);
-        let t1 = mul_addf(-0.5, qd_0 * qd_0, 9.81 * s_0);
-        let t2 = qd_0 + qd_1;
-        let t3 = u_0 + u_1;
-        let t4 = mul_addf(-s_1, t1, c_1 * t0) * l_1;
-        let t5 = mul_addf(t3, mul_addf(0.0625, l_1, l_0), 0.25 * t4);
+        let t1 = qd_0 + qd_1;
+        let t2 = u_0 + u_1;
+        let t3 = mul_addf(
+            t2,
+            mul_addf(0.0625, l_1, l_0),
+            0.25
+                * (mul_addf(-s_1, mul_addf(-0.5, qd_0 * qd_0, 9.81 * s_0), c_1 * t0)
+                    * l_1),
+        );
         ::dynreg::nalgebra::SVector::<
             f32,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    mul_addf(8.125, u_0, 122.625 * c_0)
+                    t3
                         + mul_addf(
-                            0.5,
-                            mul_addf(
-                                s_1,
-                                mul_addf(
-                                    -0.25,
-                                    t2 * (t2 * l_1),
-                                    mul_addf(c_1, t1, s_1 * t0) * l_1,
-                                ),
-                                c_1 * mul_addf(0.25, t3 * l_1, t4),
-                            ),
-                            t5,
+                            0.125,
+                            l_1 * mul_addf(4.0, t0, mul_addf(-t1, s_1 * t1, c_1 * t2)),
+                            mul_addf(8.125, u_0, 122.625 * c_0),
                         ),
-                    t5,
+                    t3,
                 ],
             ]),
         )
@@ -124,14 +120,14 @@ impl Planar2 {
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [8.125 + mul_addf(0.25, l_1 + t1, t0), t2],
+                [mul_addf(0.25, l_1 + t1, 8.125 + t0), t2],
                 [t2, t0],
             ]),
         )
     }
     ///`coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 14 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 7 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn coriolis_f32(
         &self,
@@ -141,36 +137,24 @@ impl Planar2 {
     ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
         use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let (s_1, _) = ::dynreg::math::sincosf(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[_, l_1]] = lambda.data.0;
-        let t0 = qd_0 * qd_0;
-        let t1 = qd_0 + qd_1;
-        let t2 = s_1 * t0 * l_1;
-        let t3 = 0.125 * t2;
+        let t0 = qd_0 + qd_1;
+        let t1 = s_1 * l_1;
+        let t2 = qd_0 * qd_0 * t1;
         ::dynreg::nalgebra::SVector::<
             f32,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [
-                    mul_addf(
-                        0.5,
-                        mul_addf(
-                            -s_1,
-                            mul_addf(0.25, t1 * (t1 * l_1), 0.5 * (c_1 * t0 * l_1)),
-                            0.5 * (c_1 * t2),
-                        ),
-                        t3,
-                    ),
-                    t3,
-                ],
+                [0.125 * mul_addf(-(t0 * t0), t1, t2), 0.125 * t2],
             ]),
         )
     }
     ///`coriolis_matrix` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 14 multiplications, 4 additions, 1 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 6 multiplications, 2 additions, 1 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn coriolis_matrix_f32(
         &self,
@@ -178,39 +162,27 @@ impl Planar2 {
         qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
         lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
-        use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let (s_1, _) = ::dynreg::math::sincosf(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[_, l_1]] = lambda.data.0;
-        let t0 = (qd_0 + qd_1) * l_1;
-        let t1 = l_1 * (qd_0 * s_1);
-        let t2 = 0.125 * t1;
+        let t0 = s_1 * l_1;
+        let t1 = (qd_0 + qd_1) * t0;
+        let t2 = qd_0 * t0;
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [
-                    mul_addf(
-                        0.5,
-                        mul_addf(
-                            -s_1,
-                            mul_addf(0.25, t0, 0.5 * (l_1 * (qd_0 * c_1))),
-                            0.5 * (c_1 * t1),
-                        ),
-                        t2,
-                    ),
-                    t2,
-                ],
-                [-(0.125 * (s_1 * t0)), 0.0],
+                [0.125 * (t2 - t1), 0.125 * t2],
+                [-(0.125 * t1), 0.0],
             ]),
         )
     }
     ///`gravity` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 12 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 7 multiplications, 3 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn gravity_f32(
         &self,
@@ -221,19 +193,14 @@ impl Planar2 {
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let [[_, l_1]] = lambda.data.0;
+        let t0 = c_0 * l_1;
+        let t1 = 2.4525 * mul_addf(-(s_0 * s_1), l_1, c_1 * t0);
         ::dynreg::nalgebra::SVector::<
             f32,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [
-                    mul_addf(
-                        -2.4525,
-                        s_0 * (s_1 * l_1),
-                        9.81 * (c_0 * (12.5 + mul_addf(0.25, c_1 * l_1, 0.5 * l_1))),
-                    ),
-                    2.4525 * (mul_addf(-s_0, s_1, c_0 * c_1) * l_1),
-                ],
+                [mul_addf(122.625, c_0, 4.905 * t0) + t1, t1],
             ]),
         )
     }
@@ -253,7 +220,7 @@ impl Planar2 {
     }
     ///`regressor_mass` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 10 multiplications, 5 additions, 0 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 6 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_mass_f32(
         &self,
@@ -262,11 +229,10 @@ impl Planar2 {
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
         use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let (_, c_1) = ::dynreg::math::sincosf(q_1);
         let [[u_0, u_1]] = u.data.0;
         let t0 = u_0 + u_1;
-        let t1 = u_0 * c_1;
-        let t2 = mul_addf(0.0625, t0, 0.125 * t1);
+        let t1 = mul_addf(0.0625, t0, 0.125 * (u_0 * c_1));
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
@@ -274,24 +240,13 @@ impl Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [t0, t0],
-                [
-                    mul_addf(
-                        0.5,
-                        mul_addf(
-                            0.5,
-                            s_1 * (u_0 * s_1),
-                            c_1 * mul_addf(0.25, t0, 0.5 * t1),
-                        ),
-                        t2,
-                    ),
-                    t2,
-                ],
+                [mul_addf(0.125, c_1 * t0, mul_addf(0.25, u_0, t1)), t1],
             ]),
         )
     }
     ///`regressor_coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 11 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 6 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_coriolis_f32(
         &self,
@@ -300,12 +255,10 @@ impl Planar2 {
     ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
         use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
-        let (s_1, c_1) = ::dynreg::math::sincosf(q_1);
+        let (s_1, _) = ::dynreg::math::sincosf(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
-        let t0 = qd_0 * qd_0;
-        let t1 = qd_0 + qd_1;
-        let t2 = s_1 * t0;
-        let t3 = 0.125 * t2;
+        let t0 = qd_0 + qd_1;
+        let t1 = s_1 * (qd_0 * qd_0);
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
@@ -313,24 +266,13 @@ impl Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [0.0, 0.0],
-                [
-                    mul_addf(
-                        0.5,
-                        mul_addf(
-                            -s_1,
-                            mul_addf(0.25, t1 * t1, 0.5 * (c_1 * t0)),
-                            0.5 * (c_1 * t2),
-                        ),
-                        t3,
-                    ),
-                    t3,
-                ],
+                [0.125 * mul_addf(-s_1, t0 * t0, t1), 0.125 * t1],
             ]),
         )
     }
     ///`regressor_gravity` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 7 multiplications, 3 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 4 multiplications, 2 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_gravity_f32(
         &self,
@@ -339,7 +281,7 @@ impl Planar2 {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
-        let t0 = s_0 * s_1;
+        let t0 = 2.4525 * mul_addf(-s_0, s_1, c_0 * c_1);
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
@@ -347,16 +289,13 @@ impl Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [0.0, 0.0],
-                [
-                    mul_addf(-2.4525, t0, 9.81 * (c_0 * mul_addf(0.25, c_1, 0.5))),
-                    2.4525 * mul_addf(c_0, c_1, -t0),
-                ],
+                [mul_addf(4.905, c_0, t0), t0],
             ]),
         )
     }
     ///`regressor` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 17 multiplications, 11 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 14 multiplications, 9 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_f32(
         &self,
@@ -370,30 +309,22 @@ impl Planar2 {
         let [[qd_0, qd_1]] = qd.data.0;
         let [[u_0, u_1]] = u.data.0;
         let t0 = mul_addf(9.81, c_0, 0.5 * u_0);
-        let t1 = mul_addf(-0.5, qd_0 * qd_0, 9.81 * s_0);
-        let t2 = mul_addf(-s_1, t1, c_1 * t0);
-        let t3 = qd_0 + qd_1;
-        let t4 = u_0 + u_1;
-        let t5 = mul_addf(0.0625, t4, 0.25 * t2);
+        let t1 = qd_0 + qd_1;
+        let t2 = u_0 + u_1;
+        let t3 = 0.25
+            * mul_addf(
+                -s_1,
+                mul_addf(-0.5, qd_0 * qd_0, 9.81 * s_0),
+                mul_addf(c_1, t0, 0.25 * t2),
+            );
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [t4, t4],
-                [
-                    mul_addf(
-                        0.5,
-                        mul_addf(
-                            s_1,
-                            mul_addf(-0.25, t3 * t3, mul_addf(c_1, t1, s_1 * t0)),
-                            c_1 * mul_addf(0.25, t4, t2),
-                        ),
-                        t5,
-                    ),
-                    t5,
-                ],
+                [t2, t2],
+                [t3 + mul_addf(0.125, mul_addf(-t1, s_1 * t1, c_1 * t2), 0.5 * t0), t3],
             ]),
         )
     }
@@ -422,7 +353,7 @@ impl Planar2 {
     }
     ///`regressor_slotine_li` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 17 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 14 multiplications, 10 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_slotine_li_f32(
         &self,
@@ -438,32 +369,28 @@ impl Planar2 {
         let [[qdr_0, qdr_1]] = qd_r.data.0;
         let [[qddr_0, qddr_1]] = qdd_r.data.0;
         let t0 = mul_addf(9.81, c_0, 0.5 * qddr_0);
-        let t1 = mul_addf(-0.5, qd_0 * qdr_0, 9.81 * s_0);
-        let t2 = mul_addf(-s_1, t1, c_1 * t0);
-        let t3 = qddr_0 + qddr_1;
-        let t4 = mul_addf(0.0625, t3, 0.25 * t2);
+        let t1 = qddr_0 + qddr_1;
+        let t2 = 0.25
+            * mul_addf(
+                -s_1,
+                mul_addf(-0.5, qd_0 * qdr_0, 9.81 * s_0),
+                mul_addf(c_1, t0, 0.25 * t1),
+            );
         ::dynreg::nalgebra::SMatrix::<
             f32,
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [t3, t3],
+                [t1, t1],
                 [
-                    mul_addf(
-                        0.5,
-                        mul_addf(
-                            s_1,
-                            mul_addf(
-                                -0.25,
-                                (qd_0 + qd_1) * (qdr_0 + qdr_1),
-                                mul_addf(c_1, t1, s_1 * t0),
-                            ),
-                            c_1 * mul_addf(0.25, t3, t2),
+                    t2
+                        + mul_addf(
+                            0.125,
+                            mul_addf(-(qdr_0 + qdr_1), s_1 * (qd_0 + qd_1), c_1 * t1),
+                            0.5 * t0,
                         ),
-                        t4,
-                    ),
-                    t4,
+                    t2,
                 ],
             ]),
         )
@@ -521,7 +448,7 @@ impl Planar2 {
     }
     ///`tip_jacobian` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 8 multiplications, 6 additions, 2 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 8 multiplications, 6 additions, 1 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn tip_jacobian_f32(
         &self,
@@ -530,8 +457,8 @@ impl Planar2 {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
-        let t0 = c_0 + mul_addf(-s_0, s_1, c_0 * c_1);
-        let t1 = s_0 + mul_addf(s_0, c_1, c_0 * s_1);
+        let t0 = mul_addf(-s_0, s_1, mul_addf(c_0, c_1, c_0));
+        let t1 = mul_addf(c_0, s_1, mul_addf(s_0, c_1, s_0));
         ::dynreg::nalgebra::SMatrix::<
             f32,
             6,
@@ -539,7 +466,7 @@ impl Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [-(0.5 * t1), 0.5 * t0, 0.0, 0.0, 0.0, 1.0],
-                [-(0.5 * (t1 - s_0)), 0.5 * (t0 - c_0), 0.0, 0.0, 0.0, 1.0],
+                [0.5 * (s_0 - t1), 0.5 * (t0 - c_0), 0.0, 0.0, 0.0, 1.0],
             ]),
         )
     }
@@ -591,7 +518,7 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
     const JOINT_NAMES: [&'static str; 2usize] = ["joint1", "joint2"];
     const PARAM_NAMES: [&'static str; 2usize] = ["link2.izz", "link2.mass"];
     const NOMINAL: [f64; 2usize] = [3.0, 30.0];
-    ///Cost: 24 multiplications, 14 additions, 0 negations; 11 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 19 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn inverse_dynamics(
         &self,
@@ -607,31 +534,26 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         let [[u_0, u_1]] = qdd.data.0;
         let [[l_0, l_1]] = lambda.data.0;
         let t0 = mul_add(9.81, c_0, 0.5 * u_0);
-        let t1 = mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0);
-        let t2 = qd_0 + qd_1;
-        let t3 = u_0 + u_1;
-        let t4 = mul_add(-s_1, t1, c_1 * t0) * l_1;
-        let t5 = mul_add(t3, mul_add(0.0625, l_1, l_0), 0.25 * t4);
+        let t1 = qd_0 + qd_1;
+        let t2 = u_0 + u_1;
+        let t3 = mul_add(
+            t2,
+            mul_add(0.0625, l_1, l_0),
+            0.25
+                * (mul_add(-s_1, mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0), c_1 * t0) * l_1),
+        );
         ::dynreg::Vector::<
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [
-                    mul_add(8.125, u_0, 122.625 * c_0)
+                    t3
                         + mul_add(
-                            0.5,
-                            mul_add(
-                                s_1,
-                                mul_add(
-                                    -0.25,
-                                    t2 * (t2 * l_1),
-                                    mul_add(c_1, t1, s_1 * t0) * l_1,
-                                ),
-                                c_1 * mul_add(0.25, t3 * l_1, t4),
-                            ),
-                            t5,
+                            0.125,
+                            l_1 * mul_add(4.0, t0, mul_add(-t1, s_1 * t1, c_1 * t2)),
+                            mul_add(8.125, u_0, 122.625 * c_0),
                         ),
-                    t5,
+                    t3,
                 ],
             ]),
         )
@@ -655,12 +577,12 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [8.125 + mul_add(0.25, l_1 + t1, t0), t2],
+                [mul_add(0.25, l_1 + t1, 8.125 + t0), t2],
                 [t2, t0],
             ]),
         )
     }
-    ///Cost: 14 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 7 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn coriolis(
         &self,
@@ -670,33 +592,21 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
     ) -> ::dynreg::Vector<2usize> {
         use ::dynreg::math::mul_add;
         let [[_, q_1]] = q.data.0;
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let (s_1, _) = ::dynreg::math::sincos(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[_, l_1]] = lambda.data.0;
-        let t0 = qd_0 * qd_0;
-        let t1 = qd_0 + qd_1;
-        let t2 = s_1 * t0 * l_1;
-        let t3 = 0.125 * t2;
+        let t0 = qd_0 + qd_1;
+        let t1 = s_1 * l_1;
+        let t2 = qd_0 * qd_0 * t1;
         ::dynreg::Vector::<
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [
-                    mul_add(
-                        0.5,
-                        mul_add(
-                            -s_1,
-                            mul_add(0.25, t1 * (t1 * l_1), 0.5 * (c_1 * t0 * l_1)),
-                            0.5 * (c_1 * t2),
-                        ),
-                        t3,
-                    ),
-                    t3,
-                ],
+                [0.125 * mul_add(-(t0 * t0), t1, t2), 0.125 * t2],
             ]),
         )
     }
-    ///Cost: 14 multiplications, 4 additions, 1 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 6 multiplications, 2 additions, 1 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn coriolis_matrix(
         &self,
@@ -704,36 +614,24 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         qd: &::dynreg::Vector<2usize>,
         lambda: &::dynreg::Vector<2usize>,
     ) -> ::dynreg::Matrix<2usize, 2usize> {
-        use ::dynreg::math::mul_add;
         let [[_, q_1]] = q.data.0;
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let (s_1, _) = ::dynreg::math::sincos(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
         let [[_, l_1]] = lambda.data.0;
-        let t0 = (qd_0 + qd_1) * l_1;
-        let t1 = l_1 * (qd_0 * s_1);
-        let t2 = 0.125 * t1;
+        let t0 = s_1 * l_1;
+        let t1 = (qd_0 + qd_1) * t0;
+        let t2 = qd_0 * t0;
         ::dynreg::Matrix::<
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [
-                    mul_add(
-                        0.5,
-                        mul_add(
-                            -s_1,
-                            mul_add(0.25, t0, 0.5 * (l_1 * (qd_0 * c_1))),
-                            0.5 * (c_1 * t1),
-                        ),
-                        t2,
-                    ),
-                    t2,
-                ],
-                [-(0.125 * (s_1 * t0)), 0.0],
+                [0.125 * (t2 - t1), 0.125 * t2],
+                [-(0.125 * t1), 0.0],
             ]),
         )
     }
-    ///Cost: 12 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 7 multiplications, 3 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn gravity(
         &self,
@@ -744,22 +642,17 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
         let [[_, l_1]] = lambda.data.0;
+        let t0 = c_0 * l_1;
+        let t1 = 2.4525 * mul_add(-(s_0 * s_1), l_1, c_1 * t0);
         ::dynreg::Vector::<
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [
-                    mul_add(
-                        -2.4525,
-                        s_0 * (s_1 * l_1),
-                        9.81 * (c_0 * (12.5 + mul_add(0.25, c_1 * l_1, 0.5 * l_1))),
-                    ),
-                    2.4525 * (mul_add(-s_0, s_1, c_0 * c_1) * l_1),
-                ],
+                [mul_add(122.625, c_0, 4.905 * t0) + t1, t1],
             ]),
         )
     }
-    ///Cost: 10 multiplications, 5 additions, 0 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 6 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor_mass(
         &self,
@@ -768,33 +661,21 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
     ) -> ::dynreg::Matrix<2usize, 2usize> {
         use ::dynreg::math::mul_add;
         let [[_, q_1]] = q.data.0;
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let (_, c_1) = ::dynreg::math::sincos(q_1);
         let [[u_0, u_1]] = u.data.0;
         let t0 = u_0 + u_1;
-        let t1 = u_0 * c_1;
-        let t2 = mul_add(0.0625, t0, 0.125 * t1);
+        let t1 = mul_add(0.0625, t0, 0.125 * (u_0 * c_1));
         ::dynreg::Matrix::<
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [t0, t0],
-                [
-                    mul_add(
-                        0.5,
-                        mul_add(
-                            0.5,
-                            s_1 * (u_0 * s_1),
-                            c_1 * mul_add(0.25, t0, 0.5 * t1),
-                        ),
-                        t2,
-                    ),
-                    t2,
-                ],
+                [mul_add(0.125, c_1 * t0, mul_add(0.25, u_0, t1)), t1],
             ]),
         )
     }
-    ///Cost: 11 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 6 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor_coriolis(
         &self,
@@ -803,34 +684,21 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
     ) -> ::dynreg::Matrix<2usize, 2usize> {
         use ::dynreg::math::mul_add;
         let [[_, q_1]] = q.data.0;
-        let (s_1, c_1) = ::dynreg::math::sincos(q_1);
+        let (s_1, _) = ::dynreg::math::sincos(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
-        let t0 = qd_0 * qd_0;
-        let t1 = qd_0 + qd_1;
-        let t2 = s_1 * t0;
-        let t3 = 0.125 * t2;
+        let t0 = qd_0 + qd_1;
+        let t1 = s_1 * (qd_0 * qd_0);
         ::dynreg::Matrix::<
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [0.0, 0.0],
-                [
-                    mul_add(
-                        0.5,
-                        mul_add(
-                            -s_1,
-                            mul_add(0.25, t1 * t1, 0.5 * (c_1 * t0)),
-                            0.5 * (c_1 * t2),
-                        ),
-                        t3,
-                    ),
-                    t3,
-                ],
+                [0.125 * mul_add(-s_1, t0 * t0, t1), 0.125 * t1],
             ]),
         )
     }
-    ///Cost: 7 multiplications, 3 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 4 multiplications, 2 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor_gravity(
         &self,
@@ -839,21 +707,15 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let t0 = s_0 * s_1;
+        let t0 = 2.4525 * mul_add(-s_0, s_1, c_0 * c_1);
         ::dynreg::Matrix::<
             2,
             2,
         >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [0.0, 0.0],
-                [
-                    mul_add(-2.4525, t0, 9.81 * (c_0 * mul_add(0.25, c_1, 0.5))),
-                    2.4525 * mul_add(c_0, c_1, -t0),
-                ],
-            ]),
+            ::dynreg::nalgebra::ArrayStorage([[0.0, 0.0], [mul_add(4.905, c_0, t0), t0]]),
         )
     }
-    ///Cost: 17 multiplications, 11 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 14 multiplications, 9 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor(
         &self,
@@ -867,29 +729,21 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         let [[qd_0, qd_1]] = qd.data.0;
         let [[u_0, u_1]] = u.data.0;
         let t0 = mul_add(9.81, c_0, 0.5 * u_0);
-        let t1 = mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0);
-        let t2 = mul_add(-s_1, t1, c_1 * t0);
-        let t3 = qd_0 + qd_1;
-        let t4 = u_0 + u_1;
-        let t5 = mul_add(0.0625, t4, 0.25 * t2);
+        let t1 = qd_0 + qd_1;
+        let t2 = u_0 + u_1;
+        let t3 = 0.25
+            * mul_add(
+                -s_1,
+                mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0),
+                mul_add(c_1, t0, 0.25 * t2),
+            );
         ::dynreg::Matrix::<
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [t4, t4],
-                [
-                    mul_add(
-                        0.5,
-                        mul_add(
-                            s_1,
-                            mul_add(-0.25, t3 * t3, mul_add(c_1, t1, s_1 * t0)),
-                            c_1 * mul_add(0.25, t4, t2),
-                        ),
-                        t5,
-                    ),
-                    t5,
-                ],
+                [t2, t2],
+                [t3 + mul_add(0.125, mul_add(-t1, s_1 * t1, c_1 * t2), 0.5 * t0), t3],
             ]),
         )
     }
@@ -911,7 +765,7 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             ::dynreg::nalgebra::ArrayStorage([[mul_add(8.125, u_0, 122.625 * c_0), 0.0]]),
         )
     }
-    ///Cost: 17 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 14 multiplications, 10 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn regressor_slotine_li(
         &self,
@@ -927,31 +781,27 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         let [[qdr_0, qdr_1]] = qd_r.data.0;
         let [[qddr_0, qddr_1]] = qdd_r.data.0;
         let t0 = mul_add(9.81, c_0, 0.5 * qddr_0);
-        let t1 = mul_add(-0.5, qd_0 * qdr_0, 9.81 * s_0);
-        let t2 = mul_add(-s_1, t1, c_1 * t0);
-        let t3 = qddr_0 + qddr_1;
-        let t4 = mul_add(0.0625, t3, 0.25 * t2);
+        let t1 = qddr_0 + qddr_1;
+        let t2 = 0.25
+            * mul_add(
+                -s_1,
+                mul_add(-0.5, qd_0 * qdr_0, 9.81 * s_0),
+                mul_add(c_1, t0, 0.25 * t1),
+            );
         ::dynreg::Matrix::<
             2,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
-                [t3, t3],
+                [t1, t1],
                 [
-                    mul_add(
-                        0.5,
-                        mul_add(
-                            s_1,
-                            mul_add(
-                                -0.25,
-                                (qd_0 + qd_1) * (qdr_0 + qdr_1),
-                                mul_add(c_1, t1, s_1 * t0),
-                            ),
-                            c_1 * mul_add(0.25, t3, t2),
+                    t2
+                        + mul_add(
+                            0.125,
+                            mul_add(-(qdr_0 + qdr_1), s_1 * (qd_0 + qd_1), c_1 * t1),
+                            0.5 * t0,
                         ),
-                        t4,
-                    ),
-                    t4,
+                    t2,
                 ],
             ]),
         )
@@ -1002,7 +852,7 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
             ::dynreg::nalgebra::UnitQuaternion::from_rotation_matrix(&rotation),
         )
     }
-    ///Cost: 8 multiplications, 6 additions, 2 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    ///Cost: 8 multiplications, 6 additions, 1 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     fn tip_jacobian(
         &self,
@@ -1011,15 +861,15 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
         use ::dynreg::math::mul_add;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let t0 = c_0 + mul_add(-s_0, s_1, c_0 * c_1);
-        let t1 = s_0 + mul_add(s_0, c_1, c_0 * s_1);
+        let t0 = mul_add(-s_0, s_1, mul_add(c_0, c_1, c_0));
+        let t1 = mul_add(c_0, s_1, mul_add(s_0, c_1, s_0));
         ::dynreg::Matrix::<
             6,
             2,
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [-(0.5 * t1), 0.5 * t0, 0.0, 0.0, 0.0, 1.0],
-                [-(0.5 * (t1 - s_0)), 0.5 * (t0 - c_0), 0.0, 0.0, 0.0, 1.0],
+                [0.5 * (s_0 - t1), 0.5 * (t0 - c_0), 0.0, 0.0, 0.0, 1.0],
             ]),
         )
     }

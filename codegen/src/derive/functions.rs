@@ -3,6 +3,7 @@
 use super::SymModel;
 use super::alg::{Alg, DualAlg, NodeAlg, PolyAlg};
 use super::rnea::{self, JointTerms, State};
+use crate::expr::opt;
 use crate::expr::poly::monomial_value;
 use crate::expr::{Graph, Monomial, NodeId, OpCount, Poly, Var, monomial_name};
 use crate::model::Model;
@@ -485,6 +486,10 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         })
         .collect();
     push(&mut functions, "lambda_from_symbols", p, 1, from_symbols);
+    // Each function's outputs rewritten with fewer operations (see `expr::opt`).
+    for f in &mut functions {
+        f.outputs = opt::optimize(&mut g, &f.outputs);
+    }
 
     Ok(Derived {
         graph: g,
@@ -577,11 +582,15 @@ pub fn nominal_op_counts(
     let coriolis = run(&mut a, Some(qd.clone()), None, false, JointTerms::FRICTION);
     let gravity = rnea::gravity_torques(&mut a, &sm, &place);
     let christoffel_matrix = christoffel(&mut a, &sm, &qd).concat();
+    let mut count = |outputs: &[NodeId]| {
+        let outputs = opt::optimize(&mut g, outputs);
+        g.op_count(&outputs)
+    };
     Ok(vec![
-        ("inverse_dynamics", g.op_count(&tau)),
-        ("mass_matrix", g.op_count(&mass)),
-        ("coriolis", g.op_count(&coriolis)),
-        ("coriolis_matrix", g.op_count(&christoffel_matrix)),
-        ("gravity", g.op_count(&gravity)),
+        ("inverse_dynamics", count(&tau)),
+        ("mass_matrix", count(&mass)),
+        ("coriolis", count(&coriolis)),
+        ("coriolis_matrix", count(&christoffel_matrix)),
+        ("gravity", count(&gravity)),
     ])
 }

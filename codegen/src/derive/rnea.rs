@@ -168,6 +168,10 @@ pub struct Motion<S> {
     pub omega: Vec<V3<S>>,
     pub alpha: Vec<V3<S>>,
     pub acc: Vec<V3<S>>,
+    /// The acceleration of each body origin in its parent's coordinates, before the rotation
+    /// into the body: acc = Rᵀ·lin (+ the prismatic terms). R·(m·acc) is then m·lin without
+    /// forming R·Rᵀ, which the graph cannot see to be the identity.
+    pub lin: Vec<V3<S>>,
 }
 
 /// What the recursion sees: joint velocities and accelerations (None = zero) and gravity.
@@ -188,6 +192,7 @@ pub fn forward<A: Alg>(
         omega: Vec::with_capacity(n),
         alpha: Vec::with_capacity(n),
         acc: Vec::with_capacity(n),
+        lin: Vec::with_capacity(n),
     };
     for (i, dof) in m.dofs.iter().enumerate() {
         let (w_p, al_p, acc_p) = match dof.parent {
@@ -244,6 +249,7 @@ pub fn forward<A: Alg>(
         motion.omega.push(omega);
         motion.alpha.push(alpha);
         motion.acc.push(acc);
+        motion.lin.push(lin);
     }
     motion
 }
@@ -288,6 +294,8 @@ pub fn rnea<A: Alg>(
     let n = m.dofs.len();
     let mut force: Vec<V3<A::S>> = Vec::with_capacity(n);
     let mut torque: Vec<V3<A::S>> = Vec::with_capacity(n);
+    let mut masses: Vec<A::S> = Vec::with_capacity(n);
+    let mut mass_in_f: Vec<bool> = Vec::with_capacity(n);
     for i in 0..n {
         let body = &m.bodies[i];
         let mass = a.lift(&body[0]);
@@ -299,12 +307,20 @@ pub fn rnea<A: Alg>(
             [e[3].clone(), e[4].clone(), e[5].clone()],
         ];
         let (w, al, acc) = (&motion.omega[i], &motion.alpha[i], &motion.acc[i]);
-        let ma = scale(a, &mass, acc);
         let axh = cross(a, al, &h);
         let wxh = cross(a, w, &h);
         let wxwxh = cross(a, w, &wxh);
-        let f = vadd(a, &ma, &axh);
-        let f = vadd(a, &f, &wxwxh);
+        // The force without m·a: that part moves to the parent as m·lin (see `Motion::lin`).
+        let mut f = vadd(a, &axh, &wxwxh);
+        if m.dofs[i].prismatic || m.dofs[i].parent.is_none() {
+            // The prismatic terms of acc are not in lin; without a parent, nothing moves up.
+            let ma = scale(a, &mass, acc);
+            f = vadd(a, &f, &ma);
+            mass_in_f.push(true);
+        } else {
+            mass_in_f.push(false);
+        }
+        masses.push(mass);
         let ia = mat_vec(a, &inertia, al);
         let iw = mat_vec(a, &inertia, w);
         let wxiw = cross(a, w, &iw);
@@ -346,7 +362,11 @@ pub fn rnea<A: Alg>(
         tau[i] = t;
         if let Some(parent) = dof.parent {
             let pl = &place[i];
-            let f_up = mat_vec(a, &pl.r, &force[i]);
+            let mut f_up = mat_vec(a, &pl.r, &force[i]);
+            if !mass_in_f[i] {
+                let m_lin = scale(a, &masses[i], &motion.lin[i]);
+                f_up = vadd(a, &m_lin, &f_up);
+            }
             let n_up = mat_vec(a, &pl.r, &torque[i]);
             let pxf = cross(a, &pl.p, &f_up);
             let n_up = vadd(a, &n_up, &pxf);
@@ -625,6 +645,12 @@ pub fn gravity_torques<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>
             mass[parent] = a.add(&mass[parent], &mass[i]);
         }
     }
+    let mut has_child = vec![false; n];
+    for dof in &m.dofs {
+        if let Some(p) = dof.parent {
+            has_child[p] = true;
+        }
+    }
     (0..n)
         .map(|i| {
             let dof = &m.dofs[i];
@@ -632,6 +658,14 @@ pub fn gravity_torques<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>
             if dof.prismatic {
                 let f = scale(a, &mass[i], &acc[i]);
                 dot(a, &z, &f)
+            } else if let (Some(parent), false) = (dof.parent, has_child[i]) {
+                // A leaf needs its gravity vector only here, and u·(h × Rotᵀ·b) = u·(Rot·h × b)
+                // for a rotation about the axis u (Rot·u = u), with b = R_Fᵀ·a_parent and Rot·h
+                // already formed to move h up: the rotation of b into the body is saved.
+                let rotated = mat_vec(a, &place[i].motion.0, &moment[i]);
+                let b = mat_t_vec(a, &place[i].fixed.0, &acc[parent]);
+                let torque = cross(a, &rotated, &b);
+                dot(a, &z, &torque)
             } else {
                 let torque = cross(a, &moment[i], &acc[i]);
                 dot(a, &z, &torque)

@@ -1,9 +1,10 @@
 //! Hash-consed expression DAG with constant folding and symbolic differentiation.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 /// A node of the DAG. Ids grow in creation order, so every operand precedes its users.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct NodeId(u32);
 
 impl NodeId {
@@ -57,10 +58,60 @@ pub struct OpCount {
     pub neg: usize,
 }
 
+/// Hash maps and sets keyed by nodes, for lookups only (never iterated where order matters).
+pub type FxMap<K, V> = HashMap<K, V, BuildHasherDefault<FxHasher>>;
+pub type FxSet<K> = std::collections::HashSet<K, BuildHasherDefault<FxHasher>>;
+
+/// A multiply-rotate hasher (as in rustc's FxHash) for the node index: the index is only
+/// looked up, never iterated, so a fast unkeyed hash changes no output.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FxHasher(u64);
+
+impl Hasher for FxHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for chunk in bytes.chunks(8) {
+            let mut word = [0u8; 8];
+            word[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(word));
+        }
+    }
+
+    fn write_u64(&mut self, word: u64) {
+        self.0 = (self.0.rotate_left(5) ^ word).wrapping_mul(0x517c_c1b7_2722_0a95);
+    }
+
+    fn write_u32(&mut self, word: u32) {
+        self.write_u64(u64::from(word));
+    }
+
+    fn write_u16(&mut self, word: u16) {
+        self.write_u64(u64::from(word));
+    }
+
+    fn write_u8(&mut self, word: u8) {
+        self.write_u64(u64::from(word));
+    }
+
+    fn write_usize(&mut self, word: usize) {
+        self.write_u64(word as u64);
+    }
+
+    fn write_isize(&mut self, word: isize) {
+        self.write_u64(word as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
 #[derive(Debug, Default)]
 pub struct Graph {
     nodes: Vec<Node>,
-    index: HashMap<Node, NodeId>,
+    index: HashMap<Node, NodeId, BuildHasherDefault<FxHasher>>,
+    /// Operations on the longest path from the inputs to each node (a negation is free: it
+    /// folds into a subtraction).
+    depth: Vec<u32>,
 }
 
 impl Graph {
@@ -86,9 +137,27 @@ impl Graph {
         }
         let id =
             NodeId(u32::try_from(self.nodes.len()).expect("expression graph exceeds u32 nodes"));
+        let depth = match node {
+            Node::Add(a, b) | Node::Mul(a, b) => {
+                1 + self.depth[a.index()].max(self.depth[b.index()])
+            }
+            Node::Neg(a) => self.depth[a.index()],
+            Node::Const(_) | Node::Var(_) => 0,
+        };
         self.nodes.push(node);
+        self.depth.push(depth);
         self.index.insert(node, id);
         id
+    }
+
+    /// Operations on the longest path from the inputs to `id` (negations free).
+    pub fn depth(&self, id: NodeId) -> u32 {
+        self.depth[id.index()]
+    }
+
+    /// The longest dependency chain of a function: the largest depth of its outputs.
+    pub fn critical_path(&self, roots: &[NodeId]) -> u32 {
+        roots.iter().map(|&r| self.depth(r)).max().unwrap_or(0)
     }
 
     pub fn constant(&mut self, value: f64) -> NodeId {
@@ -339,15 +408,17 @@ impl Graph {
         roots.iter().map(|r| values[r.index()]).collect()
     }
 
-    /// Nodes reachable from `roots`, in increasing id order (a topological order).
+    /// Nodes reachable from `roots`, in increasing id order (a topological order). Linear in
+    /// the size of the result, not of the graph.
     pub fn reachable(&self, roots: &[NodeId]) -> Vec<NodeId> {
-        let mut seen = vec![false; self.nodes.len()];
+        let mut seen: FxSet<NodeId> = FxSet::default();
+        let mut out = Vec::new();
         let mut stack: Vec<NodeId> = roots.to_vec();
         while let Some(id) = stack.pop() {
-            if seen[id.index()] {
+            if !seen.insert(id) {
                 continue;
             }
-            seen[id.index()] = true;
+            out.push(id);
             match self.node(id) {
                 Node::Add(a, b) | Node::Mul(a, b) => {
                     stack.push(a);
@@ -357,44 +428,33 @@ impl Graph {
                 _ => {}
             }
         }
-        (0..self.nodes.len())
-            .filter(|&i| seen[i])
-            .map(|i| NodeId(i as u32))
-            .collect()
+        out.sort_unstable();
+        out
     }
 
     /// Operation counts of the outputs `roots`, shared nodes once; a + (−b) counts as one addition.
     pub fn op_count(&self, roots: &[NodeId]) -> OpCount {
         let live = self.reachable(roots);
-        let mut absorbed = std::collections::HashSet::new();
+        let mut absorbed: FxSet<NodeId> = FxSet::default();
         let mut count = OpCount::default();
-        let mut neg_users: HashMap<NodeId, usize> = HashMap::new();
         for &id in &live {
             match self.node(id) {
                 Node::Add(a, b) => {
                     count.add += 1;
-                    *neg_users.entry(a).or_default() += 1;
-                    *neg_users.entry(b).or_default() += 1;
                     for x in [a, b] {
                         if matches!(self.node(x), Node::Neg(_)) {
                             absorbed.insert(x);
                         }
                     }
                 }
-                Node::Mul(a, b) => {
-                    count.mul += 1;
-                    *neg_users.entry(a).or_default() += 1;
-                    *neg_users.entry(b).or_default() += 1;
-                }
-                Node::Neg(a) => *neg_users.entry(a).or_default() += 1,
+                Node::Mul(..) => count.mul += 1,
                 _ => {}
             }
         }
-        for &id in &live {
-            if matches!(self.node(id), Node::Neg(_)) && !absorbed.contains(&id) {
-                count.neg += 1;
-            }
-        }
+        count.neg = live
+            .iter()
+            .filter(|&&id| matches!(self.node(id), Node::Neg(_)) && !absorbed.contains(&id))
+            .count();
         count
     }
 }

@@ -5,6 +5,7 @@
 //! and structural zeros and ones, so an axis along z or a zero offset costs nothing downstream.
 
 pub mod graph;
+pub mod opt;
 pub mod poly;
 
 pub use graph::{Graph, Node, NodeId, OpCount, Var};
