@@ -63,8 +63,8 @@ fn trajectory_figure(
 }
 
 /// The diverging 5 ms forward-Euler run. Once its estimate has run away the closed loop blows up,
-/// and the plant integration may stop (step too small) before 20 s: then the run up to shortly
-/// before that instant is shown, and the label says so.
+/// and the plant integration may stop (step too small, or a non-finite state) before 20 s: then
+/// the run up to shortly before that instant is shown, and the label says so.
 fn forward_euler_5ms(config: &sim::SimConfig<2>) -> Result<(Run<2, 2>, String), sim::SimError> {
     let label = "adaptive sampled 5 ms, forward Euler".to_string();
     let run = |c: &sim::SimConfig<2>| {
@@ -72,7 +72,9 @@ fn forward_euler_5ms(config: &sim::SimConfig<2>) -> Result<(Run<2, 2>, String), 
     };
     match run(config) {
         Ok(r) => Ok((r, label)),
-        Err(sim::SimError::Integrator(sim::IntegratorError::StepTooSmall { t })) => {
+        Err(sim::SimError::Integrator(
+            sim::IntegratorError::StepTooSmall { t } | sim::IntegratorError::NotFinite { t },
+        )) => {
             let mut shorter = *config;
             shorter.t_end = (0.9 * t / config.dt_out).floor() * config.dt_out;
             println!("forward Euler at 5 ms: the closed loop blew up at t = {t:.2} s");

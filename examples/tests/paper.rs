@@ -100,9 +100,10 @@ fn riccati_form_equals_the_direct_form() {
 #[test]
 fn forward_euler_diverges_at_5_ms_where_the_implicit_update_converges() {
     let config = scenario::paper_sim_config();
-    // Forward Euler's estimate is 60× off by t = 1 s; after that the closed loop blows up, and
-    // whether the plant integration survives it to t = 20 s depends on rounding. Its first
-    // 1.2 s show the divergence.
+    // Forward Euler's estimate runs away within a second (10 to 60 times its initial error,
+    // depending on the last bits of rounding: the closed loop is chaotic from there on, and
+    // whether the plant integration survives to t = 20 s depends on them too). Its first 1.2 s
+    // show the divergence.
     let mut early = config;
     early.t_end = 1.2;
     let euler =
@@ -117,8 +118,10 @@ fn forward_euler_diverges_at_5_ms_where_the_implicit_update_converges() {
             .map(|r| (r.lambda_hat - truth).norm())
             .fold(0.0, f64::max)
     };
-    // κh = 5 > 2: forward Euler's estimate error grows far beyond where it started.
-    assert!(worst(&euler) > 20.0 * initial_error, "{}", worst(&euler));
+    // κh = 5 > 2: forward Euler's estimate error grows far beyond where it started, until D̂
+    // no longer factors.
+    assert!(worst(&euler) > 5.0 * initial_error, "{}", worst(&euler));
+    assert!(euler.records.iter().any(|r| r.status.mass_matrix_fallback));
     // The implicit update stays bounded and converges (to the sampling-limited accuracy).
     assert!(
         worst(&implicit) < 2.0 * initial_error,
