@@ -31,40 +31,39 @@ pub fn var_name(v: Var) -> String {
 
 /// A Rust float literal that round-trips (shortest representation).
 pub fn float(v: f64) -> String {
-    if v.is_nan() {
-        return "f64::NAN".to_string();
-    }
-    if v.is_infinite() {
-        return if v > 0.0 {
-            "f64::INFINITY"
-        } else {
-            "f64::NEG_INFINITY"
-        }
-        .to_string();
-    }
-    let text = format!("{v:?}");
-    if text.contains(['.', 'e', 'E']) {
-        text
-    } else {
-        format!("{text}.0")
-    }
+    literal_text(v.is_nan(), v.is_infinite(), v > 0.0, "f64", || {
+        format!("{v:?}")
+    })
 }
 
 /// A Rust f32 literal: the value rounded to f32, printed shortest (so no excess digits).
 pub fn float32(v: f64) -> String {
     let v = v as f32;
-    if v.is_nan() {
-        return "f32::NAN".to_string();
+    literal_text(v.is_nan(), v.is_infinite(), v > 0.0, "f32", || {
+        format!("{v:?}")
+    })
+}
+
+/// The literal of a value of type `ty` from its shortest `Debug` text: named constants for NaN
+/// and ±∞, and a `.0` added to integral values so the literal stays a float.
+fn literal_text(
+    nan: bool,
+    infinite: bool,
+    positive: bool,
+    ty: &str,
+    shortest: impl FnOnce() -> String,
+) -> String {
+    if nan {
+        return format!("{ty}::NAN");
     }
-    if v.is_infinite() {
-        return if v > 0.0 {
-            "f32::INFINITY"
+    if infinite {
+        return if positive {
+            format!("{ty}::INFINITY")
         } else {
-            "f32::NEG_INFINITY"
-        }
-        .to_string();
+            format!("{ty}::NEG_INFINITY")
+        };
     }
-    let text = format!("{v:?}");
+    let text = shortest();
     if text.contains(['.', 'e', 'E']) {
         text
     } else {
