@@ -38,49 +38,98 @@ const COS_COEFFS: [f64; 6] = [
     -1.138_263_224_996_062_3e-11,
 ];
 
+/// The arithmetic the kernel needs, on one angle (`f64`) or on SIMD lanes of angles: one kernel
+/// for all widths, so the lanes are bit-identical to the scalar form by construction.
+trait Lanes: Copy {
+    fn splat(v: f64) -> Self;
+    fn add(self, b: Self) -> Self;
+    fn sub(self, b: Self) -> Self;
+    fn mul(self, b: Self) -> Self;
+    /// self·b + c, fused where `mul_add` is.
+    fn mul_add(self, b: Self, c: Self) -> Self;
+    /// c − self·b, fused where `mul_add` is.
+    fn neg_mul_add(self, b: Self, c: Self) -> Self;
+    /// (s, c) swapped where the integer in the low bits of `shifted` is odd, then the sign bits
+    /// flipped by its bit 1 (sin) and that of its successor (cos).
+    fn to_quadrant(shifted: Self, s: Self, c: Self) -> (Self, Self);
+}
+
+impl Lanes for f64 {
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        self + b
+    }
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        self - b
+    }
+    #[inline(always)]
+    fn mul(self, b: Self) -> Self {
+        self * b
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        mul_add(self, b, c)
+    }
+    #[inline(always)]
+    fn neg_mul_add(self, b: Self, c: Self) -> Self {
+        mul_add(-self, b, c)
+    }
+    #[inline(always)]
+    fn to_quadrant(shifted: Self, s: Self, c: Self) -> (Self, Self) {
+        let quadrant = shifted.to_bits();
+        let (s, c) = if quadrant & 1 == 0 { (s, c) } else { (c, s) };
+        let sin_sign = (quadrant & 2) << 62;
+        let cos_sign = (quadrant.wrapping_add(1) & 2) << 62;
+        (
+            f64::from_bits(s.to_bits() ^ sin_sign),
+            f64::from_bits(c.to_bits() ^ cos_sign),
+        )
+    }
+}
+
 /// a0 + a1·z + … + a5·z⁵ by Estrin's scheme: three independent pairs, so the latency is about
 /// half of Horner's.
 #[inline(always)]
-fn estrin5(a: &[f64; 6], z: f64, z2: f64) -> f64 {
-    let z4 = z2 * z2;
-    let low = mul_add(a[1], z, a[0]);
-    let mid = mul_add(a[3], z, a[2]);
-    let high = mul_add(a[5], z, a[4]);
-    mul_add(z4, high, mul_add(z2, mid, low))
+fn estrin5<L: Lanes>(a: &[f64; 6], z: L, z2: L) -> L {
+    let c = L::splat;
+    let z4 = z2.mul(z2);
+    let low = c(a[1]).mul_add(z, c(a[0]));
+    let mid = c(a[3]).mul_add(z, c(a[2]));
+    let high = c(a[5]).mul_add(z, c(a[4]));
+    z4.mul_add(high, z2.mul_add(mid, low))
+}
+
+/// sin and cos of |x| < `KERNEL_LIMIT` (each lane), without branches.
+#[inline(always)]
+fn sincos_lanes<L: Lanes>(x: L) -> (L, L) {
+    let c = L::splat;
+    let shifted = x.mul_add(c(FRAC_2_PI), c(ROUND_TO_INTEGER));
+    // k mod 4, also for negative k, is in the low bits of 1.5·2^52 + k.
+    let k = shifted.sub(c(ROUND_TO_INTEGER));
+    let r = k.neg_mul_add(c(HALF_PI_HI), x);
+    let r = k.neg_mul_add(c(HALF_PI_MID), r);
+    let r = k.neg_mul_add(c(HALF_PI_LO), r);
+    let z = r.mul(r);
+    let z2 = z.mul(z);
+    let sin_r = r.mul(z).mul_add(estrin5(&SIN_COEFFS, z, z2), r);
+    let cos_tail = z2.mul(estrin5(&COS_COEFFS, z, z2));
+    // 1 − z/2 with its rounding error carried into the tail, so cos stays within an ulp.
+    let half_z = c(0.5).mul(z);
+    let one_minus = c(1.0).sub(half_z);
+    let cos_r = one_minus.add(c(1.0).sub(one_minus).sub(half_z).add(cos_tail));
+    // x = k·π/2 + r: odd quadrants swap sin and cos, the sign bits follow the quadrant.
+    L::to_quadrant(shifted, sin_r, cos_r)
 }
 
 /// sin and cos of |x| < `KERNEL_LIMIT`, without branches.
 #[inline(always)]
 fn sincos_kernel(x: f64) -> (f64, f64) {
-    let shifted = mul_add(x, FRAC_2_PI, ROUND_TO_INTEGER);
-    let k = shifted - ROUND_TO_INTEGER;
-    // k mod 4, also for negative k: the low bits of 1.5·2^52 + k.
-    let quadrant = shifted.to_bits();
-    let r = mul_add(
-        -k,
-        HALF_PI_LO,
-        mul_add(-k, HALF_PI_MID, mul_add(-k, HALF_PI_HI, x)),
-    );
-    let z = r * r;
-    let z2 = z * z;
-    let sin_r = mul_add(r * z, estrin5(&SIN_COEFFS, z, z2), r);
-    let cos_tail = z2 * estrin5(&COS_COEFFS, z, z2);
-    // 1 − z/2 with its rounding error carried into the tail, so cos stays within an ulp.
-    let half_z = 0.5 * z;
-    let one_minus = 1.0 - half_z;
-    let cos_r = one_minus + (((1.0 - one_minus) - half_z) + cos_tail);
-    // x = k·π/2 + r: odd quadrants swap sin and cos, the sign bits follow the quadrant.
-    let (s, c) = if quadrant & 1 == 0 {
-        (sin_r, cos_r)
-    } else {
-        (cos_r, sin_r)
-    };
-    let sin_sign = (quadrant & 2) << 62;
-    let cos_sign = (quadrant.wrapping_add(1) & 2) << 62;
-    (
-        f64::from_bits(s.to_bits() ^ sin_sign),
-        f64::from_bits(c.to_bits() ^ cos_sign),
-    )
+    sincos_lanes(x)
 }
 
 /// sin and cos of one angle, computed together.
@@ -94,11 +143,27 @@ pub fn sincos(x: f64) -> (f64, f64) {
     }
 }
 
-/// sin and cos of several angles: one branch for all of them, then the kernel lane by lane.
+/// sin and cos of several angles: one branch for all of them, then the kernel four lanes at a
+/// time where the build has AVX2 and FMA (bit-identical to the scalar kernel), else lane by lane.
 #[inline]
 pub fn sincos_array<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
     if x.iter().all(|v| v.abs() < KERNEL_LIMIT) {
-        x.map(sincos_kernel)
+        #[cfg(all(
+            target_arch = "x86_64",
+            target_feature = "avx2",
+            target_feature = "fma"
+        ))]
+        {
+            simd::sincos_many(x)
+        }
+        #[cfg(not(all(
+            target_arch = "x86_64",
+            target_feature = "avx2",
+            target_feature = "fma"
+        )))]
+        {
+            x.map(sincos_kernel)
+        }
     } else {
         x.map(sincos)
     }
@@ -154,16 +219,134 @@ mod fused {
         _mm_cvtsd_f64, _mm_cvtss_f32, _mm_fmadd_sd, _mm_fmadd_ss, _mm_set_sd, _mm_set_ss,
     };
 
+    // The intrinsics sit in `#[target_feature]` functions so that rustc inlines them before LLVM
+    // sees them: inlined by LLVM instead, every call leaves stack slots for its vector
+    // temporaries, and promoting thousands of them in one block (a Coriolis matrix) took LLVM
+    // seconds. The machine code is the same.
+    #[inline]
+    #[target_feature(enable = "fma")]
+    fn fused_f64(a: f64, b: f64, c: f64) -> f64 {
+        _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(a), _mm_set_sd(b), _mm_set_sd(c)))
+    }
+
+    #[inline]
+    #[target_feature(enable = "fma")]
+    fn fused_f32(a: f32, b: f32, c: f32) -> f32 {
+        _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(a), _mm_set_ss(b), _mm_set_ss(c)))
+    }
+
     #[inline(always)]
     pub fn mul_add(a: f64, b: f64, c: f64) -> f64 {
         // SAFETY: this module exists only when the whole build enables the fma feature.
-        unsafe { _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(a), _mm_set_sd(b), _mm_set_sd(c))) }
+        unsafe { fused_f64(a, b, c) }
     }
 
     #[inline(always)]
     pub fn mul_addf(a: f32, b: f32, c: f32) -> f32 {
         // SAFETY: as above.
-        unsafe { _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(a), _mm_set_ss(b), _mm_set_ss(c))) }
+        unsafe { fused_f32(a, b, c) }
+    }
+}
+
+/// The kernel on four SIMD lanes (AVX2 and FMA), so an arm's angles take one or two passes
+/// instead of one scalar kernel each.
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "avx2",
+    target_feature = "fma"
+))]
+#[allow(unsafe_code)]
+mod simd {
+    use super::{Lanes, sincos_kernel, sincos_lanes};
+    #[allow(clippy::wildcard_imports)]
+    use core::arch::x86_64::*;
+
+    // SAFETY (every `unsafe` block here): the module exists only when the whole build enables
+    // AVX2 and FMA; values come in through registers and go out to local four-lane arrays.
+
+    #[derive(Clone, Copy)]
+    pub struct X4(__m256d);
+
+    impl Lanes for X4 {
+        #[inline(always)]
+        fn splat(v: f64) -> Self {
+            Self(unsafe { _mm256_set1_pd(v) })
+        }
+        #[inline(always)]
+        fn add(self, b: Self) -> Self {
+            Self(unsafe { _mm256_add_pd(self.0, b.0) })
+        }
+        #[inline(always)]
+        fn sub(self, b: Self) -> Self {
+            Self(unsafe { _mm256_sub_pd(self.0, b.0) })
+        }
+        #[inline(always)]
+        fn mul(self, b: Self) -> Self {
+            Self(unsafe { _mm256_mul_pd(self.0, b.0) })
+        }
+        #[inline(always)]
+        fn mul_add(self, b: Self, c: Self) -> Self {
+            Self(unsafe { _mm256_fmadd_pd(self.0, b.0, c.0) })
+        }
+        #[inline(always)]
+        fn neg_mul_add(self, b: Self, c: Self) -> Self {
+            Self(unsafe { _mm256_fnmadd_pd(self.0, b.0, c.0) })
+        }
+        #[inline(always)]
+        fn to_quadrant(shifted: Self, s: Self, c: Self) -> (Self, Self) {
+            unsafe {
+                let quadrant = _mm256_castpd_si256(shifted.0);
+                let one = _mm256_set1_epi64x(1);
+                let two = _mm256_set1_epi64x(2);
+                let odd =
+                    _mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(quadrant, one), one));
+                let sin = _mm256_blendv_pd(s.0, c.0, odd);
+                let cos = _mm256_blendv_pd(c.0, s.0, odd);
+                let sin_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(quadrant, two));
+                let cos_sign =
+                    _mm256_slli_epi64::<62>(_mm256_and_si256(_mm256_add_epi64(quadrant, one), two));
+                (
+                    Self(_mm256_xor_pd(sin, _mm256_castsi256_pd(sin_sign))),
+                    Self(_mm256_xor_pd(cos, _mm256_castsi256_pd(cos_sign))),
+                )
+            }
+        }
+    }
+
+    /// Four angles from registers (a vector load of scalar stores stalls on store forwarding).
+    #[inline(always)]
+    fn pass4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+        let (s, c) = sincos_lanes(X4(unsafe { _mm256_setr_pd(x[0], x[1], x[2], x[3]) }));
+        let (mut sines, mut cosines) = ([0.0; 4], [0.0; 4]);
+        unsafe {
+            _mm256_storeu_pd(sines.as_mut_ptr(), s.0);
+            _mm256_storeu_pd(cosines.as_mut_ptr(), c.0);
+        }
+        (sines, cosines)
+    }
+
+    /// All K angles (each |x| < `KERNEL_LIMIT`) in passes of four lanes, a last single angle
+    /// through the scalar kernel. (Eight AVX-512 lanes measured slower in the generated
+    /// functions than two passes of four.)
+    #[inline(always)]
+    pub fn sincos_many<const K: usize>(x: [f64; K]) -> [(f64, f64); K] {
+        let mut out = [(0.0, 0.0); K];
+        let mut start = 0;
+        while start < K {
+            let left = K - start;
+            if left == 1 {
+                out[start] = sincos_kernel(x[start]);
+                break;
+            }
+            let (sines, cosines) = pass4(core::array::from_fn(|i| {
+                if i < left { x[start + i] } else { 0.0 }
+            }));
+            for i in 0..left.min(4) {
+                out[start + i] = (sines[i], cosines[i]);
+            }
+            start += 4;
+        }
+        out
     }
 }
 
@@ -332,6 +515,53 @@ mod tests {
         assert_eq!(small, [sincos(0.25), sincos(-1.0)]);
         let single = sincosf_array([0.5_f32, 2.0]);
         assert_eq!(single, [sincosf(0.5), sincosf(2.0)]);
+    }
+
+    /// Every array length takes its own mix of SIMD passes (8, 4 lanes) and scalar leftovers;
+    /// each must be bit-identical to the scalar kernel, in every quadrant and at the boundaries.
+    fn lanes_equal_scalar<const K: usize>(seed: u64) {
+        let mut state = seed;
+        for round in 0..2000 {
+            let angles: [f64; K] = core::array::from_fn(|i| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
+                match (round + i) % 4 {
+                    0 => (unit - 0.5) * 20.0,
+                    1 => (unit - 0.5) * 1.9e6,
+                    2 => f64::from((state % 4001) as i32 - 2000) * core::f64::consts::FRAC_PI_2,
+                    _ => {
+                        (f64::from((state % 801) as i32 - 400) + 0.5) * core::f64::consts::FRAC_PI_2
+                    }
+                }
+            });
+            let all = sincos_array(angles);
+            for (x, (s, c)) in angles.iter().zip(all) {
+                let (es, ec) = sincos(*x);
+                assert_eq!(
+                    (s.to_bits(), c.to_bits()),
+                    (es.to_bits(), ec.to_bits()),
+                    "K = {K}, x = {x:e}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn every_array_length_equals_the_scalar_kernel() {
+        lanes_equal_scalar::<1>(1);
+        lanes_equal_scalar::<2>(2);
+        lanes_equal_scalar::<3>(3);
+        lanes_equal_scalar::<4>(4);
+        lanes_equal_scalar::<5>(5);
+        lanes_equal_scalar::<6>(6);
+        lanes_equal_scalar::<7>(7);
+        lanes_equal_scalar::<8>(8);
+        lanes_equal_scalar::<9>(9);
+        lanes_equal_scalar::<12>(12);
+        lanes_equal_scalar::<13>(13);
+        lanes_equal_scalar::<17>(17);
     }
 
     #[test]
