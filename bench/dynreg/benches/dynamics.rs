@@ -27,6 +27,8 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
         M::NAME,
         states.states.len()
     );
+    // λ goes through black_box like the states: a model's λ is data that changes (an adaptive
+    // law updates it every step), so the compiler must not fold or hoist work on it out of the loop.
     let lambda = model.nominal();
     let s = &states.states;
     let mut g = c.benchmark_group(robot);
@@ -52,7 +54,7 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
                     black_box(&x.q),
                     black_box(&x.qd),
                     black_box(&x.qdd),
-                    &lambda,
+                    black_box(&lambda),
                 ));
             }
         })
@@ -60,21 +62,21 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
     g.bench_function("mass", |b| {
         b.iter(|| {
             for x in s {
-                black_box(model.mass_matrix(black_box(&x.q), &lambda));
+                black_box(model.mass_matrix(black_box(&x.q), black_box(&lambda)));
             }
         })
     });
     g.bench_function("gravity", |b| {
         b.iter(|| {
             for x in s {
-                black_box(model.gravity(black_box(&x.q), &lambda));
+                black_box(model.gravity(black_box(&x.q), black_box(&lambda)));
             }
         })
     });
     g.bench_function("coriolis", |b| {
         b.iter(|| {
             for x in s {
-                black_box(model.coriolis(black_box(&x.q), black_box(&x.qd), &lambda));
+                black_box(model.coriolis(black_box(&x.q), black_box(&x.qd), black_box(&lambda)));
             }
         })
     });
@@ -93,7 +95,7 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
                     black_box(&x.q),
                     black_box(&x.qd),
                     black_box(&x.tau),
-                    &lambda,
+                    black_box(&lambda),
                 ));
             }
         })
@@ -169,7 +171,7 @@ macro_rules! f32_variant {
                         black_box(q),
                         black_box(qd),
                         black_box(qdd),
-                        &lambda32,
+                        black_box(&lambda32),
                     ));
                 }
             })
