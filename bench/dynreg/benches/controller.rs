@@ -62,7 +62,7 @@ fn bench_step<const N: usize, const P: usize, M: Manipulator<N, P> + Clone>(
                 ctl.reset(0.0, &states.states[0].q, &states.states[0].qd);
                 t = 0.0;
                 for x in &states.states {
-                    black_box(ctl.step(t, black_box(&x.q), black_box(&x.qd)));
+                    black_box(&ctl.step(t, black_box(&x.q), black_box(&x.qd)));
                     t += H;
                 }
             })

@@ -29,6 +29,8 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
     );
     // λ goes through black_box like the states: a model's λ is data that changes (an adaptive
     // law updates it every step), so the compiler must not fold or hoist work on it out of the loop.
+    // Results are read through a reference, as the C++ harness reads its outputs in place: a
+    // by-value black_box would add a copy of the returned matrix to every call.
     let lambda = model.nominal();
     let s = &states.states;
     let mut g = c.benchmark_group(robot);
@@ -36,21 +38,21 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
     g.bench_function("sincos", |b| {
         b.iter(|| {
             for x in s {
-                black_box(sincos_all(black_box(&x.q)));
+                black_box(&sincos_all(black_box(&x.q)));
             }
         })
     });
     g.bench_function("sincos_libm", |b| {
         b.iter(|| {
             for x in s {
-                black_box(sincos_all_libm(black_box(&x.q)));
+                black_box(&sincos_all_libm(black_box(&x.q)));
             }
         })
     });
     g.bench_function("id", |b| {
         b.iter(|| {
             for x in s {
-                black_box(model.inverse_dynamics(
+                black_box(&model.inverse_dynamics(
                     black_box(&x.q),
                     black_box(&x.qd),
                     black_box(&x.qdd),
@@ -62,35 +64,35 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
     g.bench_function("mass", |b| {
         b.iter(|| {
             for x in s {
-                black_box(model.mass_matrix(black_box(&x.q), black_box(&lambda)));
+                black_box(&model.mass_matrix(black_box(&x.q), black_box(&lambda)));
             }
         })
     });
     g.bench_function("gravity", |b| {
         b.iter(|| {
             for x in s {
-                black_box(model.gravity(black_box(&x.q), black_box(&lambda)));
+                black_box(&model.gravity(black_box(&x.q), black_box(&lambda)));
             }
         })
     });
     g.bench_function("coriolis", |b| {
         b.iter(|| {
             for x in s {
-                black_box(model.coriolis(black_box(&x.q), black_box(&x.qd), black_box(&lambda)));
+                black_box(&model.coriolis(black_box(&x.q), black_box(&x.qd), black_box(&lambda)));
             }
         })
     });
     g.bench_function("regressor", |b| {
         b.iter(|| {
             for x in s {
-                black_box(model.regressor(black_box(&x.q), black_box(&x.qd), black_box(&x.qdd)));
+                black_box(&model.regressor(black_box(&x.q), black_box(&x.qd), black_box(&x.qdd)));
             }
         })
     });
     g.bench_function("fd", |b| {
         b.iter(|| {
             for x in s {
-                black_box(forward_dynamics(
+                black_box(&forward_dynamics(
                     model,
                     black_box(&x.q),
                     black_box(&x.qd),
@@ -167,7 +169,7 @@ macro_rules! f32_variant {
         g.bench_function("id_f32", |b| {
             b.iter(|| {
                 for (q, qd, qdd) in &s32 {
-                    black_box(model.inverse_dynamics_f32(
+                    black_box(&model.inverse_dynamics_f32(
                         black_box(q),
                         black_box(qd),
                         black_box(qdd),
