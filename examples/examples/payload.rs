@@ -75,7 +75,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (10.0, false, SAMPLED),
         (1.0, false, SAMPLED),
     ] {
-        let mods = projected.then(|| Modifications::physical_for::<Planar2>(MARGIN));
+        let mods = if projected {
+            Modifications::physical_for::<Planar2>(MARGIN, MARGIN)
+        } else {
+            Modifications::none()
+        };
         let label = format!(
             "[I2, m2], k {kappa}, {}{}",
             mode_name(mode),
@@ -127,10 +131,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (1000.0, Adapted::Three, false, Mode::Continuous),
         (1000.0, Adapted::Three, true, Mode::Continuous),
     ] {
-        let mut mods = projected.then(|| Modifications::physical_for::<Planar2Standard>(MARGIN));
+        let mut mods = if projected {
+            Modifications::physical_for::<Planar2Standard>(MARGIN, MARGIN)
+        } else {
+            Modifications::none()
+        };
         if adapted == Adapted::Three {
-            let m = mods.get_or_insert_with(Modifications::none);
-            m.bounds = Some(scenario::payload_known_box());
+            mods.bounds = Some(scenario::payload_known_box());
         }
         let label = format!(
             "std {}, k {kappa}, {}{}",

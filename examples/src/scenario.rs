@@ -1,10 +1,11 @@
-//! The paper's §5 simulation (SPEC.md §1, §3–5) and the point-mass payload case, on the generated
+//! The paper's §5 simulation and the point-mass payload case, on the generated
 //! models `dynreg_robots::planar2::Planar2` (λ = [I2, m2]) and
 //! `dynreg_robots::planar2_standard::Planar2Standard` (link 2's 10 standard parameters).
 
 use crate::lambda_by_name;
 use dynreg::control::computed_torque::ComputedTorque;
 use dynreg::control::gains::Gains;
+use dynreg::control::law::Controller;
 use dynreg::control::nam::{AdaptationForm, DiscreteUpdate, Nam, NamConfig};
 use dynreg::control::reference::{ExternalInput, TaskSelection};
 use dynreg::control::robust::{Modifications, ParameterBox};
@@ -75,7 +76,7 @@ pub fn param_index<M: Manipulator<N, P>, const N: usize, const P: usize>(
 
 /// Link 2's standard parameters for a point mass `mass` added at the tip (distance l2 along its x
 /// axis) to the nominal link: m += mass, m·cx += mass·l2, Iyy and Izz += mass·l2² (about the
-/// joint-2 frame). For 2 kg the planar ones are (m, m·cx, Izz) = (32, 8.5, 5.375) (SPEC §1).
+/// joint-2 frame). For 2 kg the planar ones are (m, m·cx, Izz) = (32, 8.5, 5.375).
 pub fn standard_with_tip_mass(mass: f64) -> Vector<10> {
     let mut lambda = Planar2Standard.nominal();
     let add = [
@@ -103,7 +104,7 @@ pub const PAYLOAD_ADAPTED: [&str; 3] = ["link2.m", "link2.mcx", "link2.Izz"];
 /// A box that keeps every standard parameter of link 2 except [`PAYLOAD_ADAPTED`] at its nominal
 /// value (m·cy = 0 is known: the payload sits on link 2's axis; the other six do not enter planar
 /// motion), leaving the adapted ones free. With it the law on the 10-parameter model adapts
-/// exactly the three unknowns of SPEC §5.
+/// exactly the three unknowns of the payload case.
 pub fn payload_known_box() -> ParameterBox<10> {
     let nominal = Planar2Standard.nominal();
     let (mut lower, mut upper) = (nominal, nominal);
@@ -130,11 +131,20 @@ pub fn paper_plant() -> Plant<Planar2, 2, 2> {
     Plant::new(Planar2, paper_truth())
 }
 
-/// Nam's controller of §5 with adaptation gain `kappa`.
-pub fn paper_controller(kappa: f64, form: AdaptationForm) -> Nam<Planar2, PaperReference, 2, 2> {
+/// Nam's controller of §5.
+pub type PaperController = Controller<Nam<Planar2, 2, 2>, PaperReference, 2, 2>;
+
+/// The paper's law (§5) with adaptation gain `kappa`.
+pub fn paper_config(kappa: f64, form: AdaptationForm) -> NamConfig<2, 2> {
     let mut cfg = NamConfig::new(paper_gains(), kappa, paper_initial());
     cfg.form = form;
-    Nam::new(Planar2, paper_reference(), cfg).expect("valid configuration")
+    cfg
+}
+
+/// Nam's controller of §5 with adaptation gain `kappa`.
+pub fn paper_controller(kappa: f64, form: AdaptationForm) -> PaperController {
+    let nam = Nam::new(Planar2, paper_config(kappa, form)).expect("valid configuration");
+    Controller::new(nam, paper_reference())
 }
 
 /// The paper's adaptive run (continuous time): truth [3.5, 32], λ̂(0) = [3, 30], κ = 1000.
@@ -145,7 +155,8 @@ pub fn adaptive(form: AdaptationForm, config: &SimConfig<2>) -> Result<Run<2, 2>
 
 /// The same feedback without adaptation (computed torque at λ̂(0) = [3, 30]).
 pub fn nonadaptive(config: &SimConfig<2>) -> Result<Run<2, 2>, SimError> {
-    let mut ct = ComputedTorque::new(Planar2, paper_reference(), paper_gains(), paper_initial());
+    let ct = ComputedTorque::new(Planar2, paper_gains(), paper_initial()).expect("finite λ");
+    let mut ct = Controller::new(ct, paper_reference());
     sim::run_continuous(&paper_plant(), &mut ct, &q0(), &Vector::zeros(), config)
 }
 
@@ -156,8 +167,12 @@ pub fn adaptive_sampled(
     update: DiscreteUpdate,
     config: &SimConfig<2>,
 ) -> Result<Run<2, 2>, SimError> {
-    let nam = paper_controller(kappa, AdaptationForm::Direct);
-    let mut sampled = nam.sampled(h, update).expect("valid period");
+    let mut cfg = paper_config(kappa, AdaptationForm::Direct);
+    cfg.update = update;
+    let nam = Nam::new(Planar2, cfg).expect("valid configuration");
+    let mut sampled = Controller::new(nam, paper_reference())
+        .sampled(h)
+        .expect("valid period");
     sim::run_sampled(
         &paper_plant(),
         &mut sampled,
@@ -174,7 +189,7 @@ pub fn payload_plant() -> Plant<Planar2Standard, 2, 10> {
 }
 
 /// How a controller is run: in continuous time with the plant, or sampled at a period (s) with
-/// the implicit update.
+/// the implicit update (the default of [`NamConfig`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mode {
     /// Controller and plant integrated together.
@@ -189,15 +204,14 @@ fn run_nam<M: Manipulator<2, P> + Clone, const P: usize>(
     mode: Mode,
     config: &SimConfig<2>,
 ) -> Result<Run<2, P>, SimError> {
-    let mut nam = Nam::new(model, paper_reference(), cfg).expect("valid configuration");
+    let nam = Nam::new(model, cfg).expect("valid configuration");
+    let mut nam = Controller::new(nam, paper_reference());
     match mode {
         Mode::Continuous => {
             sim::run_continuous(&payload_plant(), &mut nam, &q0(), &Vector::zeros(), config)
         }
         Mode::Sampled(h) => {
-            let mut sampled = nam
-                .sampled(h, DiscreteUpdate::Implicit)
-                .expect("valid period");
+            let mut sampled = nam.sampled(h).expect("valid period");
             sim::run_sampled(
                 &payload_plant(),
                 &mut sampled,
@@ -212,7 +226,7 @@ fn run_nam<M: Manipulator<2, P> + Clone, const P: usize>(
 /// Payload plant, the paper's two-parameter law (λ̂(0) = [3, 30]) with optional modifications.
 pub fn payload_two_parameter(
     kappa: f64,
-    modifications: Option<Modifications<2, 2>>,
+    modifications: Modifications<2, 2>,
     mode: Mode,
     config: &SimConfig<2>,
 ) -> Result<Run<2, 2>, SimError> {
@@ -225,7 +239,7 @@ pub fn payload_two_parameter(
 /// truth is exactly representable), with optional modifications.
 pub fn payload_standard(
     kappa: f64,
-    modifications: Option<Modifications<2, 10>>,
+    modifications: Modifications<2, 10>,
     mode: Mode,
     config: &SimConfig<2>,
 ) -> Result<Run<2, 10>, SimError> {

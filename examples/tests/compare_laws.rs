@@ -1,7 +1,8 @@
 //! The qualitative results of the comparison, pinned on the generated models.
 
 use dynreg::control::composite::prediction_terms;
-use dynreg::control::robust::{Modifications, min_eigen, pseudo_inertia};
+use dynreg::control::robust::{Modifications, pseudo_inertia};
+use dynreg::linalg::min_eigen;
 use dynreg::{Manipulator, Vector};
 use dynreg_examples::compare::{self, Law, Metrics, Scenario, Tuning, planar, profile};
 use dynreg_robots::planar2::Planar2;
@@ -80,7 +81,7 @@ fn projection_keeps_nam_mass_matrix_positive_definite_on_the_point_mass_payload(
             .fold(f64::INFINITY, f64::min);
         (worst, fallbacks)
     };
-    // The paper's two-parameter law drives D̂ singular (SPEC §5)...
+    // The paper's two-parameter law drives D̂ singular (the paper's §5)...
     let (plain, plain_fallbacks) = smallest_eigen(Law::Nam);
     assert!(
         plain <= 0.0 || plain_fallbacks > 0,
@@ -186,7 +187,7 @@ fn prediction_terms_reproduce_inverse_dynamics() {
 #[test]
 fn projection_restores_a_physically_consistent_ur5_standard_estimate() {
     let model = Ur5Standard;
-    let mods = Modifications::<6, 60>::physical_for::<Ur5Standard>(1e-6);
+    let mods = Modifications::<6, 60>::physical_for::<Ur5Standard>(1e-6, 1e-6);
     let q = Vector::<6>::from_column_slice(&[0.1, -1.0, 1.3, -0.4, 0.8, 0.2]);
     let previous = model.nominal();
     assert!(mods.is_feasible(&model, &q, &previous));

@@ -1,13 +1,14 @@
-//! The generated planar arms against the closed-form Lagrangian of SPEC.md §1–2, the task-space
-//! reference through inverse kinematics, and Nam's law on the perturbed linear model (2.13),
-//! where ξ = H·Δλ holds exactly and ‖Δλ‖ never increases (SPEC.md §5).
+//! The generated planar arms against the closed-form Lagrangian, the task-space reference
+//! through inverse kinematics, and Nam's law on the perturbed linear model (2.13), where
+//! ξ = H·Δλ holds exactly and ‖Δλ‖ never increases (the paper's §5).
 #![allow(dead_code)] // the closed-form module implements more than these tests read
 
 #[path = "support/planar2_closed_form.rs"]
 mod planar2_closed_form;
 
 use dynreg::control::gains::Gains;
-use dynreg::control::nam::{AdaptationForm, ConfigError, Nam, NamConfig, NamState};
+use dynreg::control::law::{ConfigError, Controller, LawState};
+use dynreg::control::nam::{AdaptationForm, Nam, NamConfig, NamState};
 use dynreg::control::reference::{
     Desired, IkSettings, JointSample, JointTrajectory, Reference, ReferenceStatus, TaskSample,
     TaskSpace,
@@ -50,7 +51,7 @@ fn generated_planar2_is_the_lagrangian_of_spec_section_1() {
             let (gg, gc) = (Planar2.gravity(&q, &lambda), closed.gravity(&q, &lambda));
             assert!(gg.iter().zip(gc.iter()).all(|(a, b)| close(*a, *b)));
         }
-        // W of SPEC §2 (the paper's Ψ with the typos corrected).
+        // W of the paper's §2 (its Ψ with the typos corrected).
         let w = Planar2.regressor(&q, &qd, &u);
         let (l1, l2, g) = (0.5, 0.5, 9.81);
         let (s2, c2) = q[1].sin_cos();
@@ -139,25 +140,38 @@ fn task_space_reference_recovers_the_joint_trajectory() {
 fn configuration_errors_are_reported() {
     let g = scenario::paper_gains();
     let l = scenario::paper_initial();
-    let r = || scenario::paper_reference();
     assert_eq!(
-        Nam::new(Planar2, r(), NamConfig::new(g, -1.0, l)).err(),
-        Some(ConfigError::Kappa)
+        Nam::new(Planar2, NamConfig::new(g, -1.0, l)).err(),
+        Some(ConfigError::AdaptationGain)
     );
     let mut cfg = NamConfig::new(g, 1.0, l);
     cfg.delta0 = 0.0;
-    assert_eq!(Nam::new(Planar2, r(), cfg).err(), Some(ConfigError::Delta0));
+    assert_eq!(
+        Nam::new(Planar2, cfg).err(),
+        Some(ConfigError::Regularization)
+    );
     let cfg = NamConfig::new(g, 1.0, Vector::<2>::new(f64::NAN, 1.0));
     assert_eq!(
-        Nam::new(Planar2, r(), cfg).err(),
-        Some(ConfigError::Parameters)
+        Nam::new(Planar2, cfg).err(),
+        Some(ConfigError::InitialEstimate)
     );
-    let nam = Nam::new(Planar2, r(), NamConfig::new(g, 1.0, l)).unwrap();
-    assert_eq!(
-        nam.sampled(-1.0, dynreg::control::nam::DiscreteUpdate::Implicit)
-            .err(),
-        Some(ConfigError::Period)
-    );
+    let mut cfg = NamConfig::new(g, 1.0, l);
+    cfg.fallback_lambda[1] = f64::INFINITY;
+    assert_eq!(Nam::new(Planar2, cfg).err(), Some(ConfigError::Fallback));
+    let mut cfg = NamConfig::new(g, 1.0, l);
+    cfg.min_pivot_ratio = -1.0;
+    assert_eq!(Nam::new(Planar2, cfg).err(), Some(ConfigError::PivotRatio));
+    let nam = || {
+        Controller::new(
+            Nam::new(Planar2, NamConfig::new(g, 1.0, l)).unwrap(),
+            scenario::paper_reference(),
+        )
+    };
+    assert_eq!(nam().sampled(-1.0).err(), Some(ConfigError::Period));
+    assert_eq!(nam().sampled(f64::NAN).err(), Some(ConfigError::Period));
+    // ω = √2 per joint: the sampled loop is unstable for h beyond about 1.4 s.
+    assert_eq!(nam().sampled(10.0).err(), Some(ConfigError::PeriodTooLong));
+    assert!(nam().sampled(1e-3).is_ok());
 }
 
 #[test]
@@ -267,14 +281,30 @@ fn perturbed_linear_model(form: AdaptationForm, reference_is_joint: bool) {
             "{previous}"
         );
     };
+    let fallback = cfg.fallback_lambda;
+    let nam = Nam::new(Planar2, cfg).unwrap();
     if reference_is_joint {
-        let mut nam = Nam::new(Planar2, JointTrajectory(joint), cfg).unwrap();
+        let mut nam = Controller::new(nam, JointTrajectory(joint));
         let initial = nam.initial(0.0, &q0, &qd0);
-        check(&mut |t, q, qd, s| nam.derivative(t, q, qd, s), initial);
+        check(
+            &mut |t, q, qd, s| {
+                let desired = nam.desired(t, s);
+                let ev = nam.law().evaluate_law(q, qd, &desired, s, &fallback);
+                (ev, nam.derivative(t, q, qd, s).1)
+            },
+            initial,
+        );
     } else {
-        let mut nam = Nam::new(Planar2, scenario::paper_reference(), cfg).unwrap();
+        let mut nam = Controller::new(nam, scenario::paper_reference());
         let initial = nam.initial(0.0, &q0, &qd0);
-        check(&mut |t, q, qd, s| nam.derivative(t, q, qd, s), initial);
+        check(
+            &mut |t, q, qd, s| {
+                let desired = nam.desired(t, s);
+                let ev = nam.law().evaluate_law(q, qd, &desired, s, &fallback);
+                (ev, nam.derivative(t, q, qd, s).1)
+            },
+            initial,
+        );
     }
 }
 
@@ -293,12 +323,12 @@ fn gains_other_than_the_papers_work_too() {
         Matrix::<2, 2>::new(-4.0, 0.0, 0.3, -3.5),
     )
     .unwrap();
-    let mut nam = Nam::new(
+    let nam = Nam::new(
         Planar2,
-        scenario::paper_reference(),
         NamConfig::new(gains, 1000.0, scenario::paper_initial()),
     )
     .unwrap();
+    let mut nam = Controller::new(nam, scenario::paper_reference());
     let run = dynreg::sim::run_continuous(
         &scenario::paper_plant(),
         &mut nam,
@@ -323,10 +353,11 @@ fn sampled_linear_model(
     use dynreg::control::SampledController;
     let truth = scenario::paper_truth();
     let gains = scenario::paper_gains();
-    let cfg = NamConfig::new(gains, kappa, scenario::paper_initial());
-    let mut sampled = Nam::new(Planar2, scenario::paper_reference(), cfg)
-        .unwrap()
-        .sampled(h, update)
+    let mut cfg = NamConfig::new(gains, kappa, scenario::paper_initial());
+    cfg.update = update;
+    let nam = Nam::new(Planar2, cfg).unwrap();
+    let mut sampled = Controller::new(nam, scenario::paper_reference())
+        .sampled(h)
         .unwrap();
     let (mut q, mut qd) = (scenario::q0(), Vector::<2>::zeros());
     sampled.reset(0.0, &q, &qd);

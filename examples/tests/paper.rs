@@ -1,4 +1,4 @@
-//! The paper's claims (SPEC.md §5), pinned with numbers on the generated planar2 model.
+//! The paper's claims (its §5), pinned with numbers on the generated planar2 model.
 
 use dynreg::control::nam::{AdaptationForm, DiscreteUpdate};
 use dynreg::sim::{self, Run};
@@ -181,7 +181,7 @@ fn csv_has_the_documented_columns_every_centisecond() {
 
 #[test]
 fn results_are_insensitive_to_delta0() {
-    // SPEC §4: δ0 is not given; 1e-6 … 1e-1 all lead to the truth.
+    // The paper does not give δ0; 1e-6 … 1e-1 all lead to the truth.
     for delta0 in [1e-6, 1e-1] {
         let mut cfg = dynreg::control::nam::NamConfig::new(
             scenario::paper_gains(),
@@ -189,12 +189,8 @@ fn results_are_insensitive_to_delta0() {
             scenario::paper_initial(),
         );
         cfg.delta0 = delta0;
-        let mut nam = dynreg::control::nam::Nam::new(
-            dynreg_robots::planar2::Planar2,
-            scenario::paper_reference(),
-            cfg,
-        )
-        .unwrap();
+        let nam = dynreg::control::nam::Nam::new(dynreg_robots::planar2::Planar2, cfg).unwrap();
+        let mut nam = dynreg::control::law::Controller::new(nam, scenario::paper_reference());
         let run = sim::run_continuous(
             &scenario::paper_plant(),
             &mut nam,

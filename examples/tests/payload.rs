@@ -1,7 +1,9 @@
-//! The physically faithful point-mass payload (SPEC.md §1, §5) and the behaviour at a singular or
+//! The physically faithful point-mass payload (the paper's §5 case) and the behaviour at a singular or
 //! indefinite D̂.
 
-use dynreg::control::nam::{DiscreteUpdate, Nam, NamConfig};
+use dynreg::control::law::{Controller, LawState};
+use dynreg::control::nam::{Nam, NamConfig};
+use dynreg::control::robust::Modifications;
 use dynreg::control::{ContinuousController, SampledController};
 use dynreg::sim::{self, Run, SimConfig};
 use dynreg::{Manipulator, Vector};
@@ -22,7 +24,7 @@ fn finite_and_bounded<const P: usize>(run: &Run<2, P>, limit: f64) {
 }
 
 #[test]
-fn the_standard_truth_is_the_spec_payload() {
+fn the_standard_truth_is_the_papers_payload() {
     let truth = scenario::standard_with_tip_mass(2.0);
     let idx = scenario::planar_standard_indices();
     let planar = idx.map(|i| truth[i]);
@@ -32,8 +34,14 @@ fn the_standard_truth_is_the_spec_payload() {
 #[test]
 fn two_parameter_law_at_kappa_1000_goes_singular_but_stays_finite_and_bounded() {
     let config = scenario::paper_sim_config();
-    let run = scenario::payload_two_parameter(1000.0, None, Mode::Sampled(1e-3), &config).unwrap();
-    // As SPEC §5 says: the I2 estimate goes negative and D̂ singular within about a second.
+    let run = scenario::payload_two_parameter(
+        1000.0,
+        Modifications::none(),
+        Mode::Sampled(1e-3),
+        &config,
+    )
+    .unwrap();
+    // As the paper's §5 says: the I2 estimate goes negative and D̂ singular within about a second.
     let first = run
         .records
         .iter()
@@ -45,7 +53,8 @@ fn two_parameter_law_at_kappa_1000_goes_singular_but_stays_finite_and_bounded() 
     finite_and_bounded(&run, 1000.0);
     // In continuous time the closed loop itself becomes singular there: the simulator stops with
     // an error instead of crawling or producing NaN.
-    let continuous = scenario::payload_two_parameter(1000.0, None, Mode::Continuous, &config);
+    let continuous =
+        scenario::payload_two_parameter(1000.0, Modifications::none(), Mode::Continuous, &config);
     match continuous {
         Err(sim::SimError::Integrator(sim::IntegratorError::StepTooSmall { t })) => {
             assert!(t < 1.5, "{t}")
@@ -60,9 +69,8 @@ fn two_parameter_law_at_kappa_1000_goes_singular_but_stays_finite_and_bounded() 
 #[test]
 fn physical_projection_keeps_the_two_parameter_law_nonsingular() {
     let config = scenario::paper_sim_config();
-    let mods = dynreg::control::robust::Modifications::physical_for::<Planar2>(0.05);
-    let run =
-        scenario::payload_two_parameter(1000.0, Some(mods), Mode::Sampled(1e-3), &config).unwrap();
+    let mods = Modifications::physical_for::<Planar2>(0.05, 0.05);
+    let run = scenario::payload_two_parameter(1000.0, mods, Mode::Sampled(1e-3), &config).unwrap();
     assert!(run.records.iter().all(|r| !r.status.mass_matrix_fallback));
     assert!(run.records.iter().all(|r| r.lambda_hat[0] >= 0.05 - 1e-12));
     finite_and_bounded(&run, 1000.0);
@@ -96,8 +104,7 @@ fn standard_parameters_converge_for_small_kappa() {
             .sqrt()
     };
     for kappa in [10.0, 100.0] {
-        let run =
-            scenario::payload_standard(kappa, Some(known), Mode::Continuous, &config).unwrap();
+        let run = scenario::payload_standard(kappa, known, Mode::Continuous, &config).unwrap();
         finite_and_bounded(&run, 1000.0);
         let (e20, e60) = (planar_error(&run, 20.0), planar_error(&run, 60.0));
         assert!(e20 < 0.05 * initial, "κ {kappa}: {e20} of {initial}");
@@ -106,10 +113,10 @@ fn standard_parameters_converge_for_small_kappa() {
         assert!(late.task_rms < 1e-4, "κ {kappa}: {}", late.task_rms);
     }
     // κ = 1 is slower but heads the same way.
-    let slow = scenario::payload_standard(1.0, Some(known), Mode::Continuous, &config).unwrap();
+    let slow = scenario::payload_standard(1.0, known, Mode::Continuous, &config).unwrap();
     assert!(planar_error(&slow, 60.0) < 0.5 * planar_error(&slow, 10.0));
     // Large κ does not converge in the same time (it drags λ̂ along the null space of H).
-    let fast = scenario::payload_standard(1000.0, Some(known), Mode::Continuous, &config).unwrap();
+    let fast = scenario::payload_standard(1000.0, known, Mode::Continuous, &config).unwrap();
     assert!(planar_error(&fast, 60.0) > 100.0 * planar_error(&run_at(100.0, &config), 60.0));
 }
 
@@ -118,7 +125,7 @@ fn run_at(kappa: f64, config: &SimConfig<2>) -> Run<2, 10> {
         bounds: Some(scenario::payload_known_box()),
         ..Default::default()
     };
-    scenario::payload_standard(kappa, Some(known), Mode::Continuous, config).unwrap()
+    scenario::payload_standard(kappa, known, Mode::Continuous, config).unwrap()
 }
 
 #[test]
@@ -131,7 +138,7 @@ fn indefinite_mass_matrix_holds_adaptation_and_uses_the_fallback() {
     let q = Vector::<2>::new(0.4, 0.9);
     let qd = Vector::<2>::new(0.3, -0.2);
 
-    let mut nam = Nam::new(Planar2, scenario::paper_reference(), cfg).unwrap();
+    let mut nam = Controller::new(Nam::new(Planar2, cfg).unwrap(), scenario::paper_reference());
     let mut state = vec![0.0; nam.state_len()];
     let mut derivative = vec![0.0; nam.state_len()];
     nam.initial_state(0.0, &q, &qd, &mut state);
@@ -139,18 +146,19 @@ fn indefinite_mass_matrix_holds_adaptation_and_uses_the_fallback() {
     assert!(out.status.mass_matrix_fallback);
     assert_eq!(&derivative[..2], &[0.0, 0.0], "adaptation held");
     // The torque is computed torque at the fallback parameters.
+    // In the paper's form q_d starts at rest, so v is the reference's own.
     let s = dynreg::control::nam::NamState::<2, 2>::read(&state);
+    assert_eq!((s.ref_q, s.ref_v), (Vector::zeros(), Vector::zeros()));
     let v = scenario::v_ext(0.5);
     let u = scenario::paper_gains().feedback(&q, &qd) + v;
-    let _ = s;
     let expected = Planar2.mass_matrix(&q, &fallback) * u
         + Planar2.coriolis(&q, &qd, &fallback)
         + Planar2.gravity(&q, &fallback);
     assert!((out.torque - expected).norm() < 1e-9 * expected.norm());
 
     // Sampled: the update is refused, λ̂ stays, the torque is finite.
-    let nam = Nam::new(Planar2, scenario::paper_reference(), cfg).unwrap();
-    let mut sampled = nam.sampled(1e-3, DiscreteUpdate::Implicit).unwrap();
+    let nam = Controller::new(Nam::new(Planar2, cfg).unwrap(), scenario::paper_reference());
+    let mut sampled = nam.sampled(1e-3).unwrap();
     sampled.reset(0.0, &q, &qd);
     for k in 0..100 {
         let out = sampled.step(k as f64 * 1e-3, &q, &qd);

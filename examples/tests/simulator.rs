@@ -1,8 +1,9 @@
 //! The closed-loop simulator: integrator accuracy, payload change, torque limits, noise, and the
 //! law's modifications being the identity when off.
 
+use dynreg::control::law::Controller;
 use dynreg::control::nam::{AdaptationForm, Nam, NamConfig};
-use dynreg::control::robust::Modifications;
+use dynreg::control::robust::{DeadZone, Leakage, Modifications, ParameterBox, Saturation};
 use dynreg::sim::{self, DormandPrince, Noise, SimConfig, Tolerances};
 use dynreg::{Manipulator, Vector};
 use dynreg_examples::scenario;
@@ -73,14 +74,14 @@ fn torque_limits_are_applied() {
     // response, so the clipping is not mistaken for a parameter error: it converges as without
     // the limit. Without that the same run ends far from the truth (see the unaware case).
     let mut cfg = NamConfig::new(scenario::paper_gains(), 1000.0, scenario::paper_initial());
-    cfg.modifications = Some(Modifications {
+    cfg.modifications = Modifications {
         saturation: Some(dynreg::control::robust::Saturation {
             limit: Vector::<2>::new(250.0, 1000.0),
             hold_adaptation: false,
         }),
         ..Modifications::none()
-    });
-    let mut nam = Nam::new(Planar2, scenario::paper_reference(), cfg).unwrap();
+    };
+    let mut nam = Controller::new(Nam::new(Planar2, cfg).unwrap(), scenario::paper_reference());
     let run = sim::run_continuous(
         &scenario::paper_plant(),
         &mut nam,
@@ -131,17 +132,18 @@ fn noise_is_seeded_and_the_law_tolerates_it() {
     assert_ne!(a.records, clean.records);
 }
 
+/// Modifications that are on but cannot act (σ = 0, a dead zone of width 0, a box of ±1e9, a
+/// torque limit of 1e12) run the full modification path of the law; they must give exactly the
+/// records of the law without modifications, which skips that path.
 #[test]
-fn modifications_that_are_all_off_change_nothing() {
+fn modifications_that_cannot_act_change_nothing() {
     let config = scenario::paper_sim_config();
-    let run = |mods: Option<Modifications<2, 2>>, sampled: bool| {
+    let run = |mods: Modifications<2, 2>, sampled: bool| {
         let mut cfg = NamConfig::new(scenario::paper_gains(), 1000.0, scenario::paper_initial());
         cfg.modifications = mods;
-        let nam = Nam::new(Planar2, scenario::paper_reference(), cfg).unwrap();
+        let nam = Controller::new(Nam::new(Planar2, cfg).unwrap(), scenario::paper_reference());
         if sampled {
-            let mut s = nam
-                .sampled(1e-3, dynreg::control::nam::DiscreteUpdate::Implicit)
-                .unwrap();
+            let mut s = nam.sampled(1e-3).unwrap();
             sim::run_sampled(
                 &scenario::paper_plant(),
                 &mut s,
@@ -162,9 +164,27 @@ fn modifications_that_are_all_off_change_nothing() {
             .unwrap()
         }
     };
+    let inert = Modifications {
+        bounds: Some(ParameterBox {
+            lower: Vector::repeat(-1e9),
+            upper: Vector::repeat(1e9),
+        }),
+        leakage: Some(Leakage {
+            sigma: 0.0,
+            center: Vector::zeros(),
+            threshold: 0.0,
+        }),
+        dead_zone: Some(DeadZone { width: 0.0 }),
+        saturation: Some(Saturation {
+            limit: Vector::repeat(1e12),
+            hold_adaptation: true,
+        }),
+        ..Modifications::none()
+    };
+    assert!(!inert.is_identity());
     for sampled in [false, true] {
-        let plain = run(None, sampled);
-        let off = run(Some(Modifications::none()), sampled);
+        let plain = run(Modifications::none(), sampled);
+        let off = run(inert, sampled);
         assert_eq!(plain.records, off.records, "sampled {sampled}");
     }
     assert_eq!(Planar2.nominal(), scenario::paper_initial());

@@ -1,16 +1,15 @@
-//! 2N×2N matrices stored as 2×2 blocks of N×N matrices.
+//! The dense linear algebra the controllers need beyond nalgebra's, allocation-free and
+//! panic-free:
 //!
-//! Stable Rust cannot size a matrix by `2 * N` in generic code, and every closed-loop matrix of the
-//! controllers (Acl = [[0, I], [K1, K2]], its exponential, its integral) has this block shape, so
-//! they are kept as four N×N blocks.
+//! - 2N×2N matrices stored as 2×2 blocks of N×N matrices ([`Block2`]): stable Rust cannot size a
+//!   matrix by `2 * N` in generic code, and every closed-loop matrix of the controllers
+//!   (Acl = [[0, I], [K1, K2]], its exponential, its integral) has this block shape; their
+//!   exponential and integral ([`exp_and_integral`]) and a Schur-stability test
+//!   ([`is_schur_stable`]);
+//! - an in-place Cholesky solve for many right-hand sides ([`cholesky_solve_in_place`]);
+//! - symmetric eigenvalues by fixed-sweep Jacobi rotations ([`jacobi_eigen`], [`min_eigen`]).
 
-use crate::manipulator::Matrix;
-
-/// Largest number of joints for which the characteristic polynomial of a 2N×2N block matrix can
-/// be formed (its coefficients live in a fixed-size array).
-pub const MAX_DOF: usize = 16;
-/// Largest degree of a characteristic polynomial: 2·[`MAX_DOF`].
-pub const MAX_ORDER: usize = 2 * MAX_DOF;
+use crate::manipulator::{Matrix, Vector};
 
 /// A 2N×2N matrix `[[b11, b12], [b21, b22]]` made of N×N blocks.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -224,110 +223,77 @@ pub fn exp_and_integral<const N: usize>(a: &Block2<N>, h: f64) -> (Block2<N>, Bl
     (phi, gamma)
 }
 
-/// Coefficients c₀…c₂ₙ (ascending powers) of det(sI − A) by the Faddeev–LeVerrier recursion, or
-/// `None` when 2N exceeds [`MAX_ORDER`]. Only entries `0..=2N` are meaningful; c₂ₙ = 1.
-pub fn characteristic_polynomial<const N: usize>(a: &Block2<N>) -> Option<[f64; MAX_ORDER + 1]> {
-    let n = 2 * N;
-    if n > MAX_ORDER {
-        return None;
+/// Eigenvalues and eigenvectors (columns) of a symmetric matrix by cyclic Jacobi rotations: a
+/// fixed maximum of sweeps, no allocation, no failure (a non-finite input gives non-finite
+/// output).
+pub fn jacobi_eigen<const N: usize>(m: &Matrix<N, N>) -> (Vector<N>, Matrix<N, N>) {
+    let mut a = (m + m.transpose()) * 0.5;
+    let mut v = Matrix::<N, N>::identity();
+    let scale = a.iter().fold(0.0_f64, |s, x| s + x * x);
+    for _sweep in 0..50 {
+        let mut off = 0.0;
+        for p in 0..N {
+            for q in (p + 1)..N {
+                off += a[(p, q)] * a[(p, q)];
+            }
+        }
+        // Relative 1e-12 in norm: round-off keeps the off-diagonal part from shrinking further.
+        if off.is_nan() || off <= 1e-24 * scale {
+            break;
+        }
+        for p in 0..N {
+            for q in (p + 1)..N {
+                let apq = a[(p, q)];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + libm::sqrt(theta * theta + 1.0));
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / libm::sqrt(t * t + 1.0);
+                let s = t * c;
+                for k in 0..N {
+                    let akp = a[(k, p)];
+                    let akq = a[(k, q)];
+                    a[(k, p)] = c * akp - s * akq;
+                    a[(k, q)] = s * akp + c * akq;
+                }
+                for k in 0..N {
+                    let apk = a[(p, k)];
+                    let aqk = a[(q, k)];
+                    a[(p, k)] = c * apk - s * aqk;
+                    a[(q, k)] = s * apk + c * aqk;
+                }
+                for k in 0..N {
+                    let vkp = v[(k, p)];
+                    let vkq = v[(k, q)];
+                    v[(k, p)] = c * vkp - s * vkq;
+                    v[(k, q)] = s * vkp + c * vkq;
+                }
+            }
+        }
     }
-    let mut c = [0.0; MAX_ORDER + 1];
-    c[n] = 1.0;
-    let mut m = Block2::<N>::zeros();
-    for k in 1..=n {
-        // M_k = A M_{k−1} + c_{n−k+1} I, c_{n−k} = −tr(A M_k)/k.
-        m = a.mul(&m).add(&Block2::identity().scale(c[n - k + 1]));
-        c[n - k] = -a.mul(&m).trace() / k as f64;
-    }
-    Some(c)
+    (a.diagonal(), v)
 }
 
-/// Routh–Hurwitz test: whether every root of Σ cₖ sᵏ (ascending coefficients, degree `degree`,
-/// leading coefficient positive) has a strictly negative real part. A first-column entry of the
-/// Routh array that is zero (to 1e-12 relative to its row) means a root on or right of the
-/// imaginary axis, hence "not Hurwitz".
-pub fn is_hurwitz_polynomial(coefficients: &[f64], degree: usize) -> bool {
-    if degree == 0 {
-        return true;
-    }
-    if degree > MAX_ORDER || coefficients.len() <= degree {
-        return false;
-    }
-    let width = MAX_ORDER / 2 + 2;
-    let mut upper = [0.0; MAX_ORDER / 2 + 2];
-    let mut lower = [0.0; MAX_ORDER / 2 + 2];
-    // Descending coefficients a_i = c_{degree−i}; row 0 holds a0, a2, …; row 1 holds a1, a3, ….
-    for i in 0..=degree {
-        let a = coefficients[degree - i];
-        if !a.is_finite() {
-            return false;
-        }
-        if i % 2 == 0 {
-            upper[i / 2] = a;
-        } else {
-            lower[i / 2] = a;
+/// The smallest eigenvalue of a symmetric matrix and a unit eigenvector of it.
+pub fn min_eigen<const N: usize>(m: &Matrix<N, N>) -> (f64, Vector<N>) {
+    let (values, vectors) = jacobi_eigen(m);
+    let mut best = 0;
+    for i in 1..N {
+        if values[i] < values[best] {
+            best = i;
         }
     }
-    if upper[0] <= 0.0 {
-        return false;
+    if N == 0 {
+        return (f64::INFINITY, Vector::zeros());
     }
-    for _ in 1..=degree {
-        let row_scale = lower
-            .iter()
-            .fold(0.0_f64, |m, x| m.max(x.abs()))
-            .max(f64::MIN_POSITIVE);
-        if lower[0] <= 1e-12 * row_scale {
-            return false;
-        }
-        let mut next = [0.0; MAX_ORDER / 2 + 2];
-        for j in 0..width - 1 {
-            next[j] = (lower[0] * upper[j + 1] - upper[0] * lower[j + 1]) / lower[0];
-        }
-        upper = lower;
-        lower = next;
-    }
-    true
-}
-
-/// Schur–Cohn test: whether every root of Σ cₖ zᵏ (ascending coefficients, degree `degree`) lies
-/// strictly inside the unit circle: p is Schur stable iff |c₀| < |cₙ| and the reduced polynomial
-/// (cₙ p(z) − c₀ p*(z))/z of degree n − 1 is Schur stable, p*(z) = zⁿ p(1/z) the reversed one.
-pub fn is_schur_polynomial(coefficients: &[f64], degree: usize) -> bool {
-    if degree > MAX_ORDER || coefficients.len() <= degree {
-        return false;
-    }
-    let mut a = [0.0; MAX_ORDER + 1];
-    a[..=degree].copy_from_slice(&coefficients[..=degree]);
-    if !a.iter().all(|x| x.is_finite()) {
-        return false;
-    }
-    let mut n = degree;
-    while n > 0 {
-        let (lead, constant) = (a[n], a[0]);
-        if constant.abs() >= lead.abs() * (1.0 - 1e-12) {
-            return false;
-        }
-        let mut reduced = [0.0; MAX_ORDER + 1];
-        for i in 1..=n {
-            reduced[i - 1] = lead * a[i] - constant * a[n - i];
-        }
-        n -= 1;
-        // Rescale so repeated products neither overflow nor underflow.
-        let scale = reduced[..=n].iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-        if !(scale > 0.0 && scale.is_finite()) {
-            return false;
-        }
-        for (dst, src) in a.iter_mut().zip(reduced.iter()) {
-            *dst = src / scale;
-        }
-    }
-    true
+    (values[best], vectors.column(best).into_owned())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::manipulator::Matrix;
 
     fn scalar(k1: f64, k2: f64) -> Block2<1> {
         Block2::companion(&Matrix::<1, 1>::new(k1), &Matrix::<1, 1>::new(k2))
@@ -374,53 +340,16 @@ mod tests {
     }
 
     #[test]
-    fn characteristic_polynomial_of_the_paper_loop() {
-        let k = Matrix::<2, 2>::identity() * -2.0;
-        let c = characteristic_polynomial(&Block2::companion(&k, &k)).unwrap();
-        // (s² + 2s + 2)² = s⁴ + 4s³ + 8s² + 8s + 4.
-        for (got, want) in c[..5].iter().zip([4.0, 8.0, 8.0, 4.0, 1.0]) {
-            assert!((got - want).abs() < 1e-12, "{:?}", &c[..5]);
-        }
-    }
-
-    #[test]
-    fn routh_hurwitz_decides_stability() {
-        assert!(is_hurwitz_polynomial(&[4.0, 8.0, 8.0, 4.0, 1.0], 4));
-        assert!(is_hurwitz_polynomial(&[2.0, 3.0, 1.0], 2));
-        // s² − s + 2: right half plane; s² + 1: on the imaginary axis; s³ + s² + s + 1 = (s + 1)(s² + 1).
-        assert!(!is_hurwitz_polynomial(&[2.0, -1.0, 1.0], 2));
-        assert!(!is_hurwitz_polynomial(&[1.0, 0.0, 1.0], 2));
-        assert!(!is_hurwitz_polynomial(&[1.0, 1.0, 1.0, 1.0], 3));
-        // (s + 1)³ is Hurwitz, (s − 0.1)(s + 1)² is not.
-        assert!(is_hurwitz_polynomial(&[1.0, 3.0, 3.0, 1.0], 3));
-        assert!(!is_hurwitz_polynomial(&[-0.1, 0.8, 1.9, 1.0], 3));
-        assert!(!is_hurwitz_polynomial(&[f64::NAN, 1.0, 1.0], 2));
-    }
-
-    #[test]
-    fn schur_cohn_decides_stability() {
-        // (z − 0.9)², (z − 0.5)(z + 0.7) inside; (z − 1.1)(z − 0.5) outside; z² + 1 on the circle.
-        assert!(is_schur_polynomial(&[0.81, -1.8, 1.0], 2));
-        assert!(is_schur_polynomial(&[-0.35, 0.2, 1.0], 2));
-        assert!(!is_schur_polynomial(&[0.55, -1.6, 1.0], 2));
-        assert!(!is_schur_polynomial(&[1.0, 0.0, 1.0], 2));
-        // Degree 4: (z² − 1.8z + 0.81)(z² + 0.25) inside, (z² − 1.8z + 0.81)(z² + 1.21) not.
-        let mul = |p: [f64; 3], q: [f64; 3]| {
-            let mut r = [0.0; 5];
-            for i in 0..3 {
-                for j in 0..3 {
-                    r[i + j] += p[i] * q[j];
-                }
-            }
-            r
-        };
-        assert!(is_schur_polynomial(
-            &mul([0.81, -1.8, 1.0], [0.25, 0.0, 1.0]),
-            4
-        ));
-        assert!(!is_schur_polynomial(
-            &mul([0.81, -1.8, 1.0], [1.21, 0.0, 1.0]),
-            4
-        ));
+    fn jacobi_matches_a_known_spectrum() {
+        // Eigenvalues of [[2,1,0],[1,2,0],[0,0,5]] are 1, 3, 5.
+        let m = Matrix::<3, 3>::new(2.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 5.0);
+        let (mut values, vectors) = jacobi_eigen(&m);
+        let reconstructed = vectors * Matrix::<3, 3>::from_diagonal(&values) * vectors.transpose();
+        assert!((reconstructed - m).norm() < 1e-12);
+        values.as_mut_slice().sort_by(f64::total_cmp);
+        assert!((values - Vector::<3>::new(1.0, 3.0, 5.0)).norm() < 1e-12);
+        let (lmin, v) = min_eigen(&m);
+        assert!((lmin - 1.0).abs() < 1e-12);
+        assert!((m * v - v * lmin).norm() < 1e-12);
     }
 }

@@ -2,7 +2,9 @@
 //! τ = (J + J_m)q̈ + b q̇ + (m l) g sin q, λ = [J, m l, b], J_m = 0.1 kg·m² known (motor).
 
 use dynreg::control::composite::{Composite, CompositeConfig, Estimator};
+use dynreg::control::law::{ConfigError, Controller};
 use dynreg::control::reference::{JointSample, JointTrajectory, TaskSelection};
+use dynreg::control::robust::ModificationError;
 use dynreg::control::robust::{DeadZone, Leakage, Modifications, ParameterBox, Saturation};
 use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig};
 use dynreg::control::{ContinuousController, SampledController};
@@ -115,6 +117,16 @@ fn reference() -> Reference {
     JointTrajectory(desired as fn(f64) -> JointSample<1>)
 }
 
+type Shell<L> = Controller<L, Reference, 1, 3>;
+
+fn slotine_li(cfg: SlotineLiConfig<1, 3>) -> Result<Shell<SlotineLi<Pendulum, 1, 3>>, ConfigError> {
+    Ok(Controller::new(SlotineLi::new(Pendulum, cfg)?, reference()))
+}
+
+fn composite(cfg: CompositeConfig<1, 3>) -> Result<Shell<Composite<Pendulum, 1, 3>>, ConfigError> {
+    Ok(Controller::new(Composite::new(Pendulum, cfg)?, reference()))
+}
+
 fn sl_config() -> SlotineLiConfig<1, 3> {
     SlotineLiConfig::new(4.0, 6.0, 2.0, wrong())
 }
@@ -126,7 +138,7 @@ fn sim_config(t_end: f64) -> SimConfig<1> {
 #[test]
 fn slotine_li_lyapunov_function_never_increases() {
     let cfg = sl_config();
-    let mut law = SlotineLi::new(Pendulum, reference(), cfg).unwrap();
+    let mut law = slotine_li(cfg).unwrap();
     let plant = Plant::new(Pendulum, truth());
     let q0 = Vector::<1>::new(0.5);
     let run =
@@ -157,7 +169,7 @@ fn slotine_li_lyapunov_function_never_increases() {
 
 #[test]
 fn sampled_slotine_li_tracks_and_learns() {
-    let law = SlotineLi::new(Pendulum, reference(), sl_config()).unwrap();
+    let law = slotine_li(sl_config()).unwrap();
     let mut sampled = law.sampled(1e-3).unwrap();
     assert_eq!(sampled.period(), 1e-3);
     let plant = Plant::new(Pendulum, truth());
@@ -189,7 +201,7 @@ fn composite_least_squares_identifies_the_parameters() {
         max_trace: 5.0 * 6.0,
     };
     for sampled in [false, true] {
-        let law = Composite::new(Pendulum, reference(), composite_config(estimator)).unwrap();
+        let law = composite(composite_config(estimator)).unwrap();
         let plant = Plant::new(Pendulum, truth());
         let q0 = Vector::<1>::new(0.5);
         let run = if sampled {
@@ -215,16 +227,12 @@ fn composite_least_squares_identifies_the_parameters() {
 fn composite_gradient_beats_slotine_li_on_parameter_error() {
     let plant = Plant::new(Pendulum, truth());
     let q0 = Vector::<1>::new(0.5);
-    let mut sl = SlotineLi::new(Pendulum, reference(), sl_config()).unwrap();
+    let mut sl = slotine_li(sl_config()).unwrap();
     let sl_run =
         sim::run_continuous(&plant, &mut sl, &q0, &Vector::zeros(), &sim_config(10.0)).unwrap();
-    let mut composite = Composite::new(
-        Pendulum,
-        reference(),
-        composite_config(Estimator::Gradient {
-            prediction_weight: 20.0,
-        }),
-    )
+    let mut composite = composite(composite_config(Estimator::Gradient {
+        prediction_weight: 20.0,
+    }))
     .unwrap();
     let c_run = sim::run_continuous(
         &plant,
@@ -252,7 +260,7 @@ fn box_projection_holds_the_estimate_in_its_box() {
     let plant = Plant::new(Pendulum, truth());
     let q0 = Vector::<1>::new(0.5);
     for sampled in [false, true] {
-        let law = SlotineLi::new(Pendulum, reference(), cfg).unwrap();
+        let law = slotine_li(cfg).unwrap();
         let run = if sampled {
             let mut c = law.sampled(1e-3).unwrap();
             sim::run_sampled(&plant, &mut c, &q0, &Vector::zeros(), &sim_config(10.0))
@@ -277,7 +285,7 @@ fn box_projection_holds_the_estimate_in_its_box() {
         assert!(run.records.iter().any(|r| r.status.adaptation_projected));
     }
     // Not vacuous: without the box the same run leaves it (the truth lies outside).
-    let mut free = SlotineLi::new(Pendulum, reference(), sl_config()).unwrap();
+    let mut free = slotine_li(sl_config()).unwrap();
     let run =
         sim::run_continuous(&plant, &mut free, &q0, &Vector::zeros(), &sim_config(10.0)).unwrap();
     assert!(
@@ -292,7 +300,7 @@ fn dead_zone_stops_adaptation_inside_its_width() {
     let mut cfg = sl_config();
     // Wider than any sliding error of this run: nothing adapts.
     cfg.modifications.dead_zone = Some(DeadZone { width: 100.0 });
-    let mut law = SlotineLi::new(Pendulum, reference(), cfg).unwrap();
+    let mut law = slotine_li(cfg).unwrap();
     let plant = Plant::new(Pendulum, truth());
     let run = sim::run_continuous(
         &plant,
@@ -315,10 +323,7 @@ fn leakage_pulls_toward_its_center_without_excitation() {
         center,
         threshold: 0.0,
     });
-    let mut sampled = SlotineLi::new(Pendulum, reference(), cfg)
-        .unwrap()
-        .sampled(1e-3)
-        .unwrap();
+    let mut sampled = slotine_li(cfg).unwrap().sampled(1e-3).unwrap();
     let plant = Plant::new(Pendulum, truth());
     let run = sim::run_sampled(
         &plant,
@@ -341,7 +346,7 @@ fn saturation_clips_the_torque_and_holds_adaptation() {
         limit: Vector::<1>::new(1.0),
         hold_adaptation: true,
     });
-    let mut law = SlotineLi::new(Pendulum, reference(), cfg).unwrap();
+    let mut law = slotine_li(cfg).unwrap();
     let mut state = vec![0.0; law.state_len()];
     let mut derivative = vec![0.0; law.state_len()];
     let q = Vector::<1>::new(1.0);
@@ -360,26 +365,22 @@ fn saturation_clips_the_torque_and_holds_adaptation() {
         }),
         ..Modifications::none()
     };
-    let mut law = SlotineLi::new(Pendulum, reference(), cfg).unwrap();
+    let mut law = slotine_li(cfg).unwrap();
     law.evaluate(0.0, &q, &Vector::zeros(), &state, &mut derivative);
     assert!(derivative[..3].iter().any(|x| *x != 0.0));
 }
 
 #[test]
 fn non_finite_measurements_give_zero_torque_and_no_adaptation() {
-    let law = SlotineLi::new(Pendulum, reference(), sl_config()).unwrap();
+    let law = slotine_li(sl_config()).unwrap();
     let mut sampled = law.sampled(1e-3).unwrap();
     let out = sampled.step(0.0, &Vector::<1>::new(f64::NAN), &Vector::zeros());
     assert!(out.status.input_not_finite);
     assert_eq!(out.torque, Vector::<1>::zeros());
     assert_eq!(sampled.state().lambda, wrong());
-    let law = Composite::new(
-        Pendulum,
-        reference(),
-        composite_config(Estimator::Gradient {
-            prediction_weight: 1.0,
-        }),
-    )
+    let law = composite(composite_config(Estimator::Gradient {
+        prediction_weight: 1.0,
+    }))
     .unwrap();
     let mut sampled = law.sampled(1e-3).unwrap();
     let out = sampled.step(0.0, &Vector::zeros(), &Vector::<1>::new(f64::INFINITY));
@@ -391,18 +392,24 @@ fn non_finite_measurements_give_zero_torque_and_no_adaptation() {
 fn invalid_configurations_are_refused() {
     let mut cfg = sl_config();
     cfg.kd = Matrix::<1, 1>::new(-1.0);
-    assert!(SlotineLi::new(Pendulum, reference(), cfg).is_err());
+    assert_eq!(slotine_li(cfg).err(), Some(ConfigError::Gains));
     let mut cfg = sl_config();
     cfg.gamma[1] = 0.0;
-    assert!(SlotineLi::new(Pendulum, reference(), cfg).is_err());
+    assert_eq!(slotine_li(cfg).err(), Some(ConfigError::AdaptationGain));
+    let mut cfg = sl_config();
+    cfg.lambda0[2] = f64::NAN;
+    assert_eq!(slotine_li(cfg).err(), Some(ConfigError::InitialEstimate));
     let mut cfg = sl_config();
     cfg.modifications.dead_zone = Some(DeadZone { width: -1.0 });
-    assert!(SlotineLi::new(Pendulum, reference(), cfg).is_err());
+    assert_eq!(
+        slotine_li(cfg).err(),
+        Some(ConfigError::Modifications(ModificationError::DeadZone))
+    );
     let mut c = composite_config(Estimator::Gradient {
         prediction_weight: 1.0,
     });
     c.filter_bandwidth = 0.0;
-    assert!(Composite::new(Pendulum, reference(), c).is_err());
-    let law = SlotineLi::new(Pendulum, reference(), sl_config()).unwrap();
-    assert!(law.sampled(0.0).is_err());
+    assert_eq!(composite(c).err(), Some(ConfigError::Estimator));
+    let law = slotine_li(sl_config()).unwrap();
+    assert_eq!(law.sampled(0.0).err(), Some(ConfigError::Period));
 }

@@ -7,7 +7,8 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use dynreg::control::SampledController;
 use dynreg::control::gains::Gains;
-use dynreg::control::nam::{DiscreteUpdate, Discretization, Nam, NamConfig};
+use dynreg::control::law::{Controller, Discretization};
+use dynreg::control::nam::{DiscreteUpdate, Nam, NamConfig};
 use dynreg::control::reference::{JointSample, JointTrajectory};
 use dynreg::{Manipulator, Vector};
 use dynreg_bench::read_states;
@@ -30,10 +31,10 @@ fn bench_step<const N: usize, const P: usize, M: Manipulator<N, P> + Clone>(
         ("nam_step_implicit", DiscreteUpdate::Implicit),
     ] {
         let q0 = states.states[0].q;
-        // ω = 5 rad/s: Gains refuses ω ≳ 10 for N = 7 as not Hurwitz (its Routh test's threshold
-        // is relative to the largest coefficient, ~ω^13); the step's cost does not depend on ω.
+        // ω = 5 rad/s; the step's cost does not depend on ω.
         let gains = Gains::decoupled(5.0, 1.0).expect("gains");
-        let config = NamConfig::new(gains, 1.0, model.nominal());
+        let mut config = NamConfig::new(gains, 1.0, model.nominal());
+        config.update = update;
         let reference = move || {
             JointTrajectory(move |t: f64| JointSample {
                 q: q0.map(|x| x + 0.1 * t.sin()),
@@ -41,17 +42,22 @@ fn bench_step<const N: usize, const P: usize, M: Manipulator<N, P> + Clone>(
                 qdd: Vector::<N>::from_element(-0.1 * t.sin()),
             })
         };
-        let nam = || Nam::new(model.clone(), reference(), config).expect("config");
+        let nam = || {
+            Controller::new(
+                Nam::new(model.clone(), config).expect("config"),
+                reference(),
+            )
+        };
         // The default discretization when it accepts the gain, else the held-input one (same
         // cost per step); the log says which.
-        let mut ctl = match nam().sampled(H, update) {
+        let mut ctl = match nam().sampled(H) {
             Ok(ctl) => ctl,
             Err(e) => {
                 println!(
                     "note {robot} {id}: default discretization refused ({e}), held input used"
                 );
                 nam()
-                    .sampled_with(H, update, Discretization::HeldInput)
+                    .sampled_with(H, Discretization::HeldInput)
                     .expect("period")
             }
         };

@@ -4,7 +4,8 @@
 #![no_std]
 
 use dynreg::control::gains::{GainError, Gains};
-use dynreg::control::nam::{ConfigError, DiscreteUpdate, Nam, NamConfig, SampledNam};
+use dynreg::control::law::{ConfigError, Controller as Shell, Sampled};
+use dynreg::control::nam::{Nam, NamConfig};
 use dynreg::control::reference::ExternalInput;
 use dynreg::{Manipulator, Vector};
 
@@ -17,7 +18,7 @@ pub const PERIOD: f64 = 1e-3;
 pub type Reference = ExternalInput<fn(f64) -> Vector<2>>;
 
 /// The controller as it runs on the robot.
-pub type Controller = SampledNam<TwoLink, Reference, 2, 2>;
+pub type Controller = Sampled<Nam<TwoLink, 2, 2>, Reference, 2, 2>;
 
 fn v_ext(t: f64) -> Vector<2> {
     let (s, c) = dynreg::math::sincos(t);
@@ -39,12 +40,8 @@ pub fn controller() -> Result<Controller, SetupError> {
     let gains = Gains::from_row_major(&[-2.0, 0.0, -2.0, 0.0, 0.0, -2.0, 0.0, -2.0])
         .map_err(SetupError::Gains)?;
     let config = NamConfig::new(gains, 1000.0, TwoLink.nominal());
-    Nam::new(
-        TwoLink,
-        ExternalInput(v_ext as fn(f64) -> Vector<2>),
-        config,
-    )
-    .map_err(SetupError::Config)?
-    .sampled(PERIOD, DiscreteUpdate::Implicit)
-    .map_err(SetupError::Config)
+    let nam = Nam::new(TwoLink, config).map_err(SetupError::Config)?;
+    Shell::new(nam, ExternalInput(v_ext as fn(f64) -> Vector<2>))
+        .sampled(PERIOD)
+        .map_err(SetupError::Config)
 }

@@ -5,11 +5,13 @@ use super::profile;
 use dynreg::control::composite::{Composite, CompositeConfig, Estimator};
 use dynreg::control::computed_torque::ComputedTorque;
 use dynreg::control::gains::Gains;
+use dynreg::control::law::{ConfigError, Controller, SampledLaw};
 use dynreg::control::nam::{DiscreteUpdate, Nam, NamConfig};
 use dynreg::control::reference::Reference;
-use dynreg::control::robust::{DeadZone, Leakage, Modifications, Saturation, min_eigen};
+use dynreg::control::robust::{DeadZone, Leakage, Modifications, Saturation};
 use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig};
 use dynreg::control::{ContinuousController, SampledController};
+use dynreg::linalg::min_eigen;
 use dynreg::{Manipulator, Vector};
 
 /// A control law of the comparison.
@@ -168,8 +170,10 @@ pub fn modifications<M: Manipulator<N, P>, const N: usize, const P: usize>(
         return Modifications::none();
     }
     let (smallest, _) = min_eigen(&profile::home_inertia(model));
-    let mut mods = Modifications::physical_for::<M>(tuning.physical_margin);
-    mods.mass_matrix_margin = Some(tuning.mass_matrix_margin * smallest.max(0.0));
+    let mut mods = Modifications::physical_for::<M>(
+        tuning.physical_margin,
+        tuning.mass_matrix_margin * smallest.max(0.0),
+    );
     mods.saturation = torque_limit.map(|limit| Saturation {
         limit: *limit,
         hold_adaptation: true,
@@ -242,9 +246,41 @@ fn nam_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
 ) -> Result<NamConfig<N, P>, String> {
     let mut cfg = NamConfig::new(feedback_gains(tuning)?, tuning.kappa, *lambda0);
     cfg.delta0 = tuning.delta0;
-    let mods = modifications(law, model, tuning, torque_limit);
-    cfg.modifications = (!mods.is_identity()).then_some(mods);
+    cfg.update = DiscreteUpdate::Implicit;
+    cfg.modifications = modifications(law, model, tuning, torque_limit);
     Ok(cfg)
+}
+
+/// A law sampled at period h, boxed.
+fn boxed_sampled<L, R, const N: usize, const P: usize>(
+    law: Result<L, ConfigError>,
+    reference: R,
+    h: f64,
+) -> Result<BoxedSampled<N, P>, String>
+where
+    L: SampledLaw<N, P> + Send + 'static,
+    L::Discrete: Send,
+    L::State: Send,
+    R: Reference<N> + Send + 'static,
+{
+    let law = law.map_err(|e| e.to_string())?;
+    let sampled = Controller::new(law, reference)
+        .sampled(h)
+        .map_err(|e| e.to_string())?;
+    Ok(Box::new(sampled))
+}
+
+/// A law in continuous time, boxed.
+fn boxed_continuous<L, R, const N: usize, const P: usize>(
+    law: Result<L, ConfigError>,
+    reference: R,
+) -> Result<BoxedContinuous<N, P>, String>
+where
+    L: SampledLaw<N, P> + Send + 'static,
+    R: Reference<N> + Send + 'static,
+{
+    let law = law.map_err(|e| e.to_string())?;
+    Ok(Box::new(Controller::new(law, reference)))
 }
 
 /// `law` on `model` following `reference`, sampled at period `h`, starting from λ̂(0) =
@@ -262,43 +298,24 @@ where
     M: Manipulator<N, P> + Send + 'static,
     R: Reference<N> + Send + 'static,
 {
-    Ok(match law {
+    match law {
         Law::ComputedTorque => {
-            let gains = feedback_gains(tuning)?;
-            let ct = ComputedTorque::new(model, reference, gains, *lambda0);
-            Box::new(
-                ct.sampled(h)
-                    .ok_or("the sampled feedback loop is unstable at this period")?,
-            )
+            let ct = ComputedTorque::new(model, feedback_gains(tuning)?, *lambda0);
+            boxed_sampled(ct, reference, h)
         }
         Law::Nam | Law::NamRobust => {
             let cfg = nam_config(law, &model, tuning, lambda0, torque_limit)?;
-            Box::new(
-                Nam::new(model, reference, cfg)
-                    .map_err(|e| e.to_string())?
-                    .sampled(h, DiscreteUpdate::Implicit)
-                    .map_err(|e| e.to_string())?,
-            )
+            boxed_sampled(Nam::new(model, cfg), reference, h)
         }
         Law::SlotineLi | Law::SlotineLiRobust => {
             let cfg = slotine_li_config(law, &model, tuning, lambda0, torque_limit);
-            Box::new(
-                SlotineLi::new(model, reference, cfg)
-                    .map_err(|e| e.to_string())?
-                    .sampled(h)
-                    .map_err(|e| e.to_string())?,
-            )
+            boxed_sampled(SlotineLi::new(model, cfg), reference, h)
         }
         Law::Composite | Law::CompositeRobust => {
             let cfg = composite_config(law, &model, tuning, lambda0, torque_limit);
-            Box::new(
-                Composite::new(model, reference, cfg)
-                    .map_err(|e| e.to_string())?
-                    .sampled(h)
-                    .map_err(|e| e.to_string())?,
-            )
+            boxed_sampled(Composite::new(model, cfg), reference, h)
         }
-    })
+    }
 }
 
 /// `law` on `model` in continuous time (see [`sampled`]).
@@ -314,24 +331,22 @@ where
     M: Manipulator<N, P> + Send + 'static,
     R: Reference<N> + Send + 'static,
 {
-    Ok(match law {
-        Law::ComputedTorque => Box::new(ComputedTorque::new(
-            model,
-            reference,
-            feedback_gains(tuning)?,
-            *lambda0,
-        )),
+    match law {
+        Law::ComputedTorque => {
+            let ct = ComputedTorque::new(model, feedback_gains(tuning)?, *lambda0);
+            boxed_continuous(ct, reference)
+        }
         Law::Nam | Law::NamRobust => {
             let cfg = nam_config(law, &model, tuning, lambda0, torque_limit)?;
-            Box::new(Nam::new(model, reference, cfg).map_err(|e| e.to_string())?)
+            boxed_continuous(Nam::new(model, cfg), reference)
         }
         Law::SlotineLi | Law::SlotineLiRobust => {
             let cfg = slotine_li_config(law, &model, tuning, lambda0, torque_limit);
-            Box::new(SlotineLi::new(model, reference, cfg).map_err(|e| e.to_string())?)
+            boxed_continuous(SlotineLi::new(model, cfg), reference)
         }
         Law::Composite | Law::CompositeRobust => {
             let cfg = composite_config(law, &model, tuning, lambda0, torque_limit);
-            Box::new(Composite::new(model, reference, cfg).map_err(|e| e.to_string())?)
+            boxed_continuous(Composite::new(model, cfg), reference)
         }
-    })
+    }
 }

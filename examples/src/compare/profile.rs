@@ -159,7 +159,7 @@ pub fn adaptation_gains<M: Manipulator<N, P>, const N: usize, const P: usize>(
 ) -> Vector<P> {
     let energy = regressor_energy(model);
     let floor = 1e-3 * energy.max().max(1e-12);
-    let (values, _) = dynreg::control::robust::jacobi_eigen(&home_inertia(model));
+    let (values, _) = dynreg::linalg::jacobi_eigen(&home_inertia(model));
     let ratio = (N as f64 / P as f64).min(1.0);
     energy.map(|c| gamma * omega * values.max() * ratio / (c + floor))
 }

@@ -6,7 +6,7 @@ use dynreg::control::reference::{
     ExternalInput, JointSample, JointTrajectory, Reference, TaskSelection,
 };
 use dynreg::control::{ControlOutput, SampledController, Status};
-use dynreg::sim::{self, DormandPrince, Plant, Rng, SimConfig, Tolerances};
+use dynreg::sim::{self, Plant, Run, SimConfig, Tolerances, Velocity};
 use dynreg::{Manipulator, Vector};
 use std::time::Instant;
 
@@ -174,13 +174,6 @@ pub const RUNAWAY_SPEED: f64 = 100.0;
 /// Output spacing of the traces (s).
 pub const DT_OUT: f64 = 0.01;
 
-fn clamp<const N: usize>(tau: &Vector<N>, limit: Option<&Vector<N>>) -> Vector<N> {
-    match limit {
-        Some(l) => Vector::<N>::from_fn(|i, _| tau[i].clamp(-l[i], l[i])),
-        None => *tau,
-    }
-}
-
 fn tolerances() -> Tolerances {
     Tolerances {
         rtol: 1e-8,
@@ -197,7 +190,91 @@ fn task_error<M: Manipulator<N, P>, const N: usize, const P: usize>(
     (model.tip_pose(q).translation.vector - model.tip_pose(q_desired).translation.vector).norm()
 }
 
-/// Runs a sampled controller on `plant` (own loop: differenced velocity and step timing).
+/// A sampled controller whose steps are timed (wall clock, one entry per step).
+struct Timed<'a, const N: usize, const P: usize> {
+    inner: &'a mut dyn SampledController<N, P>,
+    seconds: Vec<f64>,
+}
+
+impl<const N: usize, const P: usize> SampledController<N, P> for Timed<'_, N, P> {
+    fn period(&self) -> f64 {
+        self.inner.period()
+    }
+
+    fn reset(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>) {
+        self.inner.reset(t0, q0, qd0)
+    }
+
+    fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P> {
+        let start = Instant::now();
+        let out = self.inner.step(t, q, qd);
+        self.seconds.push(start.elapsed().as_secs_f64());
+        out
+    }
+
+    fn estimate(&self) -> Vector<P> {
+        self.inner.estimate()
+    }
+}
+
+/// The simulator settings of a case: its noise, differenced velocity, torque limits and the
+/// run-away guard ([`RUNAWAY_SPEED`], sampled runs).
+fn sim_config<const N: usize, const P: usize>(case: &Case<N, P>) -> SimConfig<N> {
+    let mut config = match task_selection::<N>() {
+        Some(task) => SimConfig::new(case.duration, DT_OUT, task),
+        None => SimConfig::joint_space(case.duration, DT_OUT),
+    };
+    config.tolerances = tolerances();
+    config.torque_limit = case.torque_limit;
+    config.max_speed = Some(RUNAWAY_SPEED);
+    let m = case.measurement;
+    if m.q_std > 0.0 || m.qd_std > 0.0 {
+        config.noise = Some(sim::Noise {
+            q_std: m.q_std,
+            qd_std: m.qd_std,
+            seed: m.seed,
+        });
+    }
+    if m.differenced_velocity {
+        config.velocity = Velocity::Differenced {
+            cutoff_hz: m.cutoff_hz,
+        };
+    }
+    config
+}
+
+/// A runtime run as a trace, the task error measured at the tip position.
+fn trace<MP, const N: usize, const PP: usize, const PC: usize>(
+    plant: &Plant<MP, N, PP>,
+    run: &Run<N, PC>,
+    mut step_seconds: Vec<f64>,
+) -> Trace<N, PC>
+where
+    MP: Manipulator<N, PP>,
+{
+    step_seconds.sort_by(f64::total_cmp);
+    Trace {
+        samples: run
+            .records
+            .iter()
+            .map(|r| Sample {
+                t: r.t,
+                q: r.q,
+                q_desired: r.q_desired,
+                lambda_hat: r.lambda_hat,
+                torque: r.torque,
+                task_error: task_error(&plant.model, &r.q, &r.q_desired),
+                status: r.status,
+            })
+            .collect(),
+        // The median: robust to the run being preempted now and then.
+        step_time_us: step_seconds.get(step_seconds.len() / 2).map(|t| t * 1e6),
+        diverged_at: run.stopped_at,
+    }
+}
+
+/// Runs a sampled controller of `case` on `plant` in the runtime's sampled loop, timing each
+/// step when `measure_time`.
 pub fn run_sampled<MP, const N: usize, const PP: usize, const PC: usize>(
     plant: &Plant<MP, N, PP>,
     controller: &mut dyn SampledController<N, PC>,
@@ -207,95 +284,23 @@ pub fn run_sampled<MP, const N: usize, const PP: usize, const PC: usize>(
 where
     MP: Manipulator<N, PP>,
 {
-    let h = controller.period();
-    let samples = (case.duration / h).round() as usize;
-    let every = (DT_OUT / h).round().max(1.0) as usize;
-    let mut y = vec![0.0; 2 * N];
-    y[..N].copy_from_slice(case.q0.as_slice());
-    let mut integrator = DormandPrince::new(tolerances(), 2 * N);
-    let m = case.measurement;
-    let mut rng = Rng::new(m.seed);
-    let alpha = (-core::f64::consts::TAU * m.cutoff_hz * h).exp();
-    let mut previous_q: Option<Vector<N>> = None;
-    let mut velocity_estimate = Vector::<N>::zeros();
-    let mut trace = Vec::with_capacity(samples / every + 1);
-    let mut step_times = Vec::with_capacity(if measure_time { samples + 1 } else { 0 });
-    let change = plant.change.map(|c| c.0);
-    for k in 0..=samples {
-        let t = k as f64 * h;
-        let q = Vector::<N>::from_column_slice(&y[..N]);
-        let qd = Vector::<N>::from_column_slice(&y[N..]);
-        let q_meas = q + Vector::<N>::from_fn(|_, _| m.q_std * rng.normal());
-        let qd_meas = if m.differenced_velocity {
-            if let Some(prev) = previous_q {
-                velocity_estimate = velocity_estimate * alpha + (q_meas - prev) / h * (1.0 - alpha);
-            }
-            previous_q = Some(q_meas);
-            velocity_estimate
-        } else {
-            qd + Vector::<N>::from_fn(|_, _| m.qd_std * rng.normal())
+    let mut config = sim_config(case);
+    // No smallest step: only the resolution of t limits it (the run-away guard stops first).
+    config.min_step = 0.0;
+    let (run, seconds) = if measure_time {
+        let samples = (case.duration / controller.period()).round() as usize;
+        let mut timed = Timed {
+            inner: controller,
+            seconds: Vec::with_capacity(samples + 1),
         };
-        if k == 0 {
-            controller.reset(0.0, &q_meas, &qd_meas);
-        }
-        let out: ControlOutput<N, PC> = if measure_time {
-            let start = Instant::now();
-            let out = controller.step(t, &q_meas, &qd_meas);
-            step_times.push(start.elapsed().as_secs_f64());
-            out
-        } else {
-            controller.step(t, &q_meas, &qd_meas)
-        };
-        let tau = clamp(&out.torque, case.torque_limit.as_ref());
-        if k % every == 0 {
-            trace.push(Sample {
-                t,
-                q,
-                q_desired: out.q_desired,
-                lambda_hat: out.lambda_hat,
-                torque: tau,
-                task_error: task_error(&plant.model, &q, &out.q_desired),
-                status: out.status,
-            });
-        }
-        if k == samples {
-            break;
-        }
-        if qd.iter().any(|x| !x.is_finite()) || qd.amax() >= RUNAWAY_SPEED {
-            step_times.sort_by(f64::total_cmp);
-            return Ok(Trace {
-                samples: trace,
-                step_time_us: step_times.get(step_times.len() / 2).map(|t| t * 1e6),
-                diverged_at: Some(t),
-            });
-        }
-        let t_next = (k + 1) as f64 * h;
-        let bounds = match change {
-            Some(tc) if tc > t && tc < t_next => vec![t, tc, t_next],
-            _ => vec![t, t_next],
-        };
-        for w in bounds.windows(2) {
-            let lambda = plant.lambda_from(w[0]);
-            integrator.invalidate();
-            let rhs = |_t: f64, yy: &[f64], dy: &mut [f64]| {
-                let q = Vector::<N>::from_column_slice(&yy[..N]);
-                let qd = Vector::<N>::from_column_slice(&yy[N..]);
-                let qdd = plant.acceleration(&q, &qd, &tau, &lambda);
-                dy[..N].copy_from_slice(qd.as_slice());
-                dy[N..].copy_from_slice(qdd.as_slice());
-            };
-            integrator
-                .integrate(rhs, w[0], w[1], &mut y)
-                .map_err(|e| format!("plant integration failed: {e:?}"))?;
-        }
-    }
-    step_times.sort_by(f64::total_cmp);
-    Ok(Trace {
-        samples: trace,
-        // The median: robust to the run being preempted now and then.
-        step_time_us: step_times.get(step_times.len() / 2).map(|t| t * 1e6),
-        diverged_at: None,
-    })
+        let run = sim::run_sampled(plant, &mut timed, &case.q0, &Vector::zeros(), &config);
+        (run, timed.seconds)
+    } else {
+        let run = sim::run_sampled(plant, controller, &case.q0, &Vector::zeros(), &config);
+        (run, Vec::new())
+    };
+    let run = run.map_err(|e| format!("plant integration failed: {e}"))?;
+    Ok(trace(plant, &run, seconds))
 }
 
 /// Task coordinates for the runtime simulator's records (unused by the metrics here, which use
@@ -368,73 +373,21 @@ where
             run_sampled(plant, controller.as_mut(), case, measure_time)
         }
         Sampling::Continuous => {
-            let mut controller = Continuous(laws::continuous(
-                law,
-                model.clone(),
-                reference,
-                tuning,
-                &case.lambda0,
-                limit,
-            )?);
-            let task = task_selection::<N>().ok_or("continuous runs need at most 6 joints")?;
-            let mut config = SimConfig::new(case.duration, DT_OUT, task);
-            config.tolerances = tolerances();
-            config.torque_limit = case.torque_limit;
-            let m = case.measurement;
-            if m.q_std > 0.0 || m.qd_std > 0.0 {
-                config.noise = Some(sim::Noise {
-                    q_std: m.q_std,
-                    qd_std: m.qd_std,
-                    seed: m.seed,
-                });
+            let mut controller =
+                laws::continuous(law, model.clone(), reference, tuning, &case.lambda0, limit)?;
+            if task_selection::<N>().is_none() {
+                return Err("continuous runs need at most 6 joints".into());
             }
-            let run =
-                sim::run_continuous(plant, &mut controller, &case.q0, &Vector::zeros(), &config)
-                    .map_err(|e| e.to_string())?;
-            Ok(Trace {
-                samples: run
-                    .records
-                    .iter()
-                    .map(|r| Sample {
-                        t: r.t,
-                        q: r.q,
-                        q_desired: r.q_desired,
-                        lambda_hat: r.lambda_hat,
-                        torque: r.torque,
-                        task_error: task_error(&plant.model, &r.q, &r.q_desired),
-                        status: r.status,
-                    })
-                    .collect(),
-                step_time_us: None,
-                diverged_at: None,
-            })
+            let run = sim::run_continuous(
+                plant,
+                controller.as_mut(),
+                &case.q0,
+                &Vector::zeros(),
+                &sim_config(case),
+            )
+            .map_err(|e| e.to_string())?;
+            Ok(trace(plant, &run, Vec::new()))
         }
-    }
-}
-
-/// A boxed continuous controller as a sized one (the simulator takes `C: ContinuousController`).
-struct Continuous<const N: usize, const P: usize>(laws::BoxedContinuous<N, P>);
-
-impl<const N: usize, const P: usize> dynreg::control::ContinuousController<N, P>
-    for Continuous<N, P>
-{
-    fn state_len(&self) -> usize {
-        self.0.state_len()
-    }
-
-    fn initial_state(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>, state: &mut [f64]) {
-        self.0.initial_state(t0, q0, qd0, state)
-    }
-
-    fn evaluate(
-        &mut self,
-        t: f64,
-        q: &Vector<N>,
-        qd: &Vector<N>,
-        state: &[f64],
-        derivative: &mut [f64],
-    ) -> ControlOutput<N, P> {
-        self.0.evaluate(t, q, qd, state, derivative)
     }
 }
 

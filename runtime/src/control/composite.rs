@@ -2,7 +2,7 @@
 //! manipulators", Automatica 1989): the Slotine–Li tracking law driven by the sliding error s
 //! and by a filtered prediction error of the torque.
 //!
-//! Torque: as [`SlotineLi`](crate::control::slotine_li::SlotineLi),
+//! Torque: Slotine–Li's tracking term ([`slotine_li::tracking`]),
 //! τ = Y(q, q̇, q̇r, q̈r)λ̂ + known − K_D s.
 //!
 //! Prediction without q̈. Lagrange's equation in momentum form, p = D(q)q̇:
@@ -25,12 +25,12 @@
 //! λ̂_{k+1} = λ̂_k − hG⁺(Yᵀs + W̄ᵀe), through
 //! [`Modifications::sampled_update`](crate::control::robust::Modifications::sampled_update).
 
-use crate::control::filters::{self, DiscreteFilter};
-use crate::control::reference::Reference;
-use crate::control::slotine_li::{
-    LawConfigError, Sliding, SlotineLiConfig, desired_motion, sliding,
+use crate::control::gains::Gains;
+use crate::control::law::{
+    ConfigError, ContinuousLaw, DesiredMotion, Discretization, LawState, SampledLaw,
 };
-use crate::control::{self as ctl, ContinuousController, ControlOutput, SampledController};
+use crate::control::slotine_li::{self, SlotineLiConfig, Tracking};
+use crate::control::{self as ctl, ControlOutput};
 use crate::manipulator::{Manipulator, Matrix, Vector};
 
 /// The estimator of the prediction term.
@@ -80,7 +80,7 @@ impl<const N: usize, const P: usize> CompositeConfig<N, P> {
     }
 
     /// Checks every setting.
-    pub fn validate(&self) -> Result<(), LawConfigError> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         self.tracking.validate()?;
         let positive = |x: f64| x.is_finite() && x > 0.0;
         let non_negative = |x: f64| x.is_finite() && x >= 0.0;
@@ -99,7 +99,7 @@ impl<const N: usize, const P: usize> CompositeConfig<N, P> {
         {
             Ok(())
         } else {
-            Err(LawConfigError::Estimator)
+            Err(ConfigError::Estimator)
         }
     }
 
@@ -127,7 +127,8 @@ pub struct CompositeState<const N: usize, const P: usize> {
     pub rest_known: Vector<N>,
     /// f∗τ (N).
     pub torque: Vector<N>,
-    /// G (P×P), least squares only (flat state omits it for the gradient estimator).
+    /// G (P×P), least squares only (last in the flat form, which omits it for the gradient
+    /// estimator).
     pub gain: Matrix<P, P>,
 }
 
@@ -150,10 +151,14 @@ impl<const N: usize, const P: usize> CompositeState<N, P> {
             gain: Matrix::zeros(),
         }
     }
+}
 
-    /// Writes the flat form (fields in declaration order, G only if `with_gain`).
-    pub fn write(&self, out: &mut [f64], with_gain: bool) {
-        let gain: &[f64] = if with_gain { self.gain.as_slice() } else { &[] };
+/// The flat form: fields in declaration order, G last (cut off by a shorter slice).
+impl<const N: usize, const P: usize> LawState<N> for CompositeState<N, P> {
+    /// [`LEN_LEAST_SQUARES`](CompositeState::LEN_LEAST_SQUARES).
+    const LEN: usize = Self::LEN_LEAST_SQUARES;
+
+    fn write(&self, out: &mut [f64]) {
         ctl::pack(
             out,
             &[
@@ -165,13 +170,12 @@ impl<const N: usize, const P: usize> CompositeState<N, P> {
                 self.rest_regressor.as_slice(),
                 self.rest_known.as_slice(),
                 self.torque.as_slice(),
-                gain,
+                self.gain.as_slice(),
             ],
         );
     }
 
-    /// Reads the flat form.
-    pub fn read(flat: &[f64], with_gain: bool) -> Self {
+    fn read(flat: &[f64]) -> Self {
         let mut s = Self::zeros();
         let mut it = flat.iter();
         ctl::unpack(&mut s.lambda, &mut it);
@@ -182,10 +186,16 @@ impl<const N: usize, const P: usize> CompositeState<N, P> {
         ctl::unpack(&mut s.rest_regressor, &mut it);
         ctl::unpack(&mut s.rest_known, &mut it);
         ctl::unpack(&mut s.torque, &mut it);
-        if with_gain {
-            ctl::unpack(&mut s.gain, &mut it);
-        }
+        ctl::unpack(&mut s.gain, &mut it);
         s
+    }
+
+    fn reference(&self) -> (&Vector<N>, &Vector<N>) {
+        (&self.ref_q, &self.ref_v)
+    }
+
+    fn reference_mut(&mut self) -> (&mut Vector<N>, &mut Vector<N>) {
+        (&mut self.ref_q, &mut self.ref_v)
     }
 }
 
@@ -232,51 +242,32 @@ pub fn prediction_terms<M: Manipulator<N, P>, const N: usize, const P: usize>(
     }
 }
 
-/// Everything one evaluation of the composite law produces.
+/// The prediction part of one evaluation.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CompositeEvaluation<const N: usize, const P: usize> {
-    /// Torque (after saturation), q_d, λ̂, status.
-    pub output: ControlOutput<N, P>,
-    /// Y(q, q̇, q̇r, q̈r) (N×P).
-    pub regressor: Matrix<N, P>,
-    /// Sliding variables.
-    pub sliding: Sliding<N>,
+struct Prediction<const N: usize, const P: usize> {
     /// The prediction terms at (q, q̇).
-    pub terms: PredictionTerms<N, P>,
+    terms: PredictionTerms<N, P>,
     /// W̄ = W_f/m (N×P).
-    pub filtered_regressor: Matrix<N, P>,
+    filtered_regressor: Matrix<N, P>,
     /// e = (W_f λ̂ − (f∗τ − k_f))/m (N).
-    pub prediction_error: Vector<N>,
-    /// Input of the reference filter (N).
-    pub filter_input: Vector<N>,
-    /// Whether the saturation modification clipped the torque.
-    pub saturated: bool,
+    error: Vector<N>,
 }
 
-/// Composite adaptive controller on model `M` following reference `R`.
-pub struct Composite<M, R, const N: usize, const P: usize> {
+/// The composite law on model `M`: a [`ContinuousLaw`] and a [`SampledLaw`].
+#[derive(Clone, Debug)]
+pub struct Composite<M, const N: usize, const P: usize> {
     model: M,
-    reference: R,
     config: CompositeConfig<N, P>,
 }
 
-impl<M, R, const N: usize, const P: usize> Composite<M, R, N, P>
+impl<M, const N: usize, const P: usize> Composite<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
     /// Checks the configuration.
-    pub fn new(
-        model: M,
-        reference: R,
-        config: CompositeConfig<N, P>,
-    ) -> Result<Self, LawConfigError> {
+    pub fn new(model: M, config: CompositeConfig<N, P>) -> Result<Self, ConfigError> {
         config.validate()?;
-        Ok(Self {
-            model,
-            reference,
-            config,
-        })
+        Ok(Self { model, config })
     }
 
     /// The configuration.
@@ -285,7 +276,7 @@ where
     }
 
     /// The state at the start of a run from (q0, q̇0): filters of p start at p(0).
-    pub fn initial(&self, q0: &Vector<N>, qd0: &Vector<N>) -> CompositeState<N, P> {
+    pub fn initial_state(&self, q0: &Vector<N>, qd0: &Vector<N>) -> CompositeState<N, P> {
         let mut s = CompositeState::zeros();
         s.lambda = self.config.tracking.lambda0;
         if ctl::all_finite(q0) && ctl::all_finite(qd0) {
@@ -299,73 +290,23 @@ where
         s
     }
 
-    /// The torque law and the prediction error at (t, q, q̇) in `state`; `applied_torque` is
-    /// not needed: the filtered torque is in the state.
-    pub fn evaluate_law(
-        &mut self,
-        t: f64,
+    /// The tracking term and the prediction error at (q, q̇) in `state`; `None` for a
+    /// non-finite measurement or desired motion.
+    fn evaluate(
+        &self,
         q: &Vector<N>,
         qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
         state: &CompositeState<N, P>,
-    ) -> CompositeEvaluation<N, P> {
-        let tracking = &self.config.tracking;
-        let desired = desired_motion(
-            &mut self.reference,
-            tracking.reference_gains.as_ref(),
-            t,
-            &state.ref_q,
-            &state.ref_v,
-        );
-        let mut status = desired.status;
-        let mut ev = CompositeEvaluation {
-            output: ControlOutput {
-                torque: Vector::zeros(),
-                q_desired: desired.joint.q,
-                lambda_hat: state.lambda,
-                status,
-            },
-            regressor: Matrix::zeros(),
-            sliding: Sliding {
-                qd_r: Vector::zeros(),
-                qdd_r: Vector::zeros(),
-                s: Vector::zeros(),
-            },
-            terms: PredictionTerms {
-                momentum_regressor: Matrix::zeros(),
-                momentum_known: Vector::zeros(),
-                rest_regressor: Matrix::zeros(),
-                rest_known: Vector::zeros(),
-            },
-            filtered_regressor: Matrix::zeros(),
-            prediction_error: Vector::zeros(),
-            filter_input: desired.filter_input,
-            saturated: false,
-        };
-        let j = &desired.joint;
-        if !(ctl::all_finite(q)
-            && ctl::all_finite(qd)
-            && ctl::all_finite(&j.q)
-            && ctl::all_finite(&j.qd)
-            && ctl::all_finite(&j.qdd))
-        {
-            status.input_not_finite = true;
-            ev.output.status = status;
-            ev.filter_input = Vector::zeros();
-            return ev;
-        }
-        let sl = sliding(&tracking.lambda, q, qd, j);
-        let y = self.model.regressor_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
-        let known = self.model.known_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
-        let feedback = tracking.kd * sl.s;
-        let mut torque = y * state.lambda + known - feedback;
-        if !ctl::all_finite(&torque) {
-            status.torque_replaced = true;
-            torque = y * tracking.lambda0 + known - feedback;
-            if !ctl::all_finite(&torque) {
-                torque = Vector::zeros();
-            }
-        }
-        let limited = tracking.modifications.limit_torque(&torque);
+    ) -> Option<(Tracking<N, P>, Prediction<N, P>)> {
+        let tr = slotine_li::tracking(
+            &self.model,
+            &self.config.tracking,
+            q,
+            qd,
+            desired,
+            &state.lambda,
+        )?;
         let terms = prediction_terms(&self.model, q, qd, self.config.difference_step);
         let a = self.config.filter_bandwidth;
         let w = (terms.momentum_regressor - state.momentum_regressor) * a + state.rest_regressor;
@@ -376,39 +317,33 @@ where
         } else {
             (Matrix::zeros(), Vector::zeros())
         };
-        status.torque_saturated = limited.saturated;
-        ev.output.torque = limited.torque;
-        ev.output.status = status;
-        ev.saturated = limited.saturated;
-        ev.regressor = if ctl::all_finite(&y) {
-            y
-        } else {
-            Matrix::zeros()
-        };
-        ev.sliding = sl;
-        ev.terms = terms;
-        ev.filtered_regressor = w_bar;
-        ev.prediction_error = if ctl::all_finite(&e) {
-            e
-        } else {
-            Vector::zeros()
-        };
-        ev
+        Some((
+            tr,
+            Prediction {
+                terms,
+                filtered_regressor: w_bar,
+                error: if ctl::all_finite(&e) {
+                    e
+                } else {
+                    Vector::zeros()
+                },
+            },
+        ))
     }
 
     /// The combined error direction Yᵀs + weight·W̄ᵀe (before the gain).
-    fn combined(&self, ev: &CompositeEvaluation<N, P>) -> Vector<P> {
+    fn combined(&self, tr: &Tracking<N, P>, pr: &Prediction<N, P>) -> Vector<P> {
         let weight = match self.config.estimator {
             Estimator::Gradient { prediction_weight } => prediction_weight,
             Estimator::LeastSquares { .. } => 1.0,
         };
-        ev.regressor.transpose() * ev.sliding.s
-            + ev.filtered_regressor.transpose() * ev.prediction_error * weight
+        tr.regressor.transpose() * tr.sliding.s
+            + pr.filtered_regressor.transpose() * pr.error * weight
     }
 
     /// The error norm the dead zone sees: ‖(s, e)‖.
-    fn error_norm(ev: &CompositeEvaluation<N, P>) -> f64 {
-        libm::sqrt(ev.sliding.s.norm_squared() + ev.prediction_error.norm_squared())
+    fn error_norm(tr: &Tracking<N, P>, pr: &Prediction<N, P>) -> f64 {
+        libm::sqrt(tr.sliding.s.norm_squared() + pr.error.norm_squared())
     }
 
     /// β(t) of bounded-gain forgetting.
@@ -423,36 +358,79 @@ where
         }
     }
 
-    /// Continuous time: the evaluation and dstate/dt.
-    pub fn derivative(
+    fn output(
+        desired: &DesiredMotion<N>,
+        tr: &Tracking<N, P>,
+        lambda: &Vector<P>,
+    ) -> ControlOutput<N, P> {
+        ControlOutput {
+            torque: tr.torque,
+            q_desired: desired.q,
+            lambda_hat: *lambda,
+            status: tr.status,
+        }
+    }
+}
+
+impl<M, const N: usize, const P: usize> ContinuousLaw<N, P> for Composite<M, N, P>
+where
+    M: Manipulator<N, P>,
+{
+    type State = CompositeState<N, P>;
+
+    fn reference_gains(&self) -> Option<&Gains<N>> {
+        self.config.tracking.reference_gains.as_ref()
+    }
+
+    /// Without G for the gradient estimator.
+    fn state_len(&self) -> usize {
+        if self.config.uses_gain_matrix() {
+            CompositeState::<N, P>::LEN_LEAST_SQUARES
+        } else {
+            CompositeState::<N, P>::LEN_GRADIENT
+        }
+    }
+
+    fn estimate<'a>(&'a self, state: &'a CompositeState<N, P>) -> &'a Vector<P> {
+        &state.lambda
+    }
+
+    fn initial(
         &mut self,
-        t: f64,
+        _t0: f64,
+        q0: &Vector<N>,
+        qd0: &Vector<N>,
+        _desired: &mut dyn FnMut() -> DesiredMotion<N>,
+    ) -> CompositeState<N, P> {
+        self.initial_state(q0, qd0)
+    }
+
+    fn derivative(
+        &mut self,
+        _t: f64,
         q: &Vector<N>,
         qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
         state: &CompositeState<N, P>,
-    ) -> (CompositeEvaluation<N, P>, CompositeState<N, P>) {
-        let mut ev = self.evaluate_law(t, q, qd, state);
+    ) -> (ControlOutput<N, P>, CompositeState<N, P>) {
         let mut ds = CompositeState::zeros();
-        if ev.output.status.input_not_finite {
-            return (ev, ds);
-        }
+        let Some((tr, pr)) = self.evaluate(q, qd, desired, state) else {
+            return (slotine_li::not_finite(desired, &state.lambda), ds);
+        };
+        let mut out = Self::output(desired, &tr, &state.lambda);
         let tracking = &self.config.tracking;
-        if let Some(g) = &tracking.reference_gains {
-            (ds.ref_q, ds.ref_v) =
-                filters::derivative(g, &state.ref_q, &state.ref_v, &ev.filter_input);
-        }
         let a = self.config.filter_bandwidth;
-        ds.momentum_regressor = (ev.terms.momentum_regressor - state.momentum_regressor) * a;
-        ds.momentum_known = (ev.terms.momentum_known - state.momentum_known) * a;
-        ds.rest_regressor = (ev.terms.rest_regressor - state.rest_regressor) * a;
-        ds.rest_known = (ev.terms.rest_known - state.rest_known) * a;
-        ds.torque = (ev.output.torque - state.torque) * a;
-        let direction = self.combined(&ev);
+        ds.momentum_regressor = (pr.terms.momentum_regressor - state.momentum_regressor) * a;
+        ds.momentum_known = (pr.terms.momentum_known - state.momentum_known) * a;
+        ds.rest_regressor = (pr.terms.rest_regressor - state.rest_regressor) * a;
+        ds.rest_known = (pr.terms.rest_known - state.rest_known) * a;
+        ds.torque = (tr.torque - state.torque) * a;
+        let direction = self.combined(&tr, &pr);
         let raw = match self.config.estimator {
             Estimator::Gradient { .. } => direction.component_mul(&tracking.gamma) * -1.0,
             Estimator::LeastSquares { .. } => {
                 let g = &state.gain;
-                let gw = g * ev.filtered_regressor.transpose();
+                let gw = g * pr.filtered_regressor.transpose();
                 ds.gain = g * self.forgetting(g) - gw * gw.transpose();
                 if !ctl::all_finite(&ds.gain) {
                     ds.gain = Matrix::zeros();
@@ -465,85 +443,22 @@ where
             q,
             &state.lambda,
             &raw,
-            Self::error_norm(&ev),
-            ev.saturated,
+            Self::error_norm(&tr, &pr),
+            tr.status.torque_saturated,
         );
         ds.lambda = adjusted.value;
-        ev.output.status.adaptation_projected = adjusted.projected;
-        (ev, ds)
-    }
-
-    /// This controller sampled at period h.
-    pub fn sampled(self, h: f64) -> Result<SampledComposite<M, R, N, P>, LawConfigError> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(LawConfigError::Period);
-        }
-        let filter = match &self.config.tracking.reference_gains {
-            Some(g) => Some(DiscreteFilter::new(g, h).ok_or(LawConfigError::Period)?),
-            None => None,
-        };
-        let alpha = libm::exp(-self.config.filter_bandwidth * h);
-        let state = self.initial(&Vector::zeros(), &Vector::zeros());
-        Ok(SampledComposite {
-            law: self,
-            filter,
-            period: h,
-            alpha,
-            state,
-            started: false,
-        })
+        out.status.adaptation_projected = adjusted.projected;
+        (out, ds)
     }
 }
 
-impl<M, R, const N: usize, const P: usize> ContinuousController<N, P> for Composite<M, R, N, P>
-where
-    M: Manipulator<N, P>,
-    R: Reference<N>,
-{
-    fn state_len(&self) -> usize {
-        if self.config.uses_gain_matrix() {
-            CompositeState::<N, P>::LEN_LEAST_SQUARES
-        } else {
-            CompositeState::<N, P>::LEN_GRADIENT
-        }
-    }
-
-    fn initial_state(&mut self, _t0: f64, q0: &Vector<N>, qd0: &Vector<N>, state: &mut [f64]) {
-        self.initial(q0, qd0)
-            .write(state, self.config.uses_gain_matrix());
-    }
-
-    fn evaluate(
-        &mut self,
-        t: f64,
-        q: &Vector<N>,
-        qd: &Vector<N>,
-        state: &[f64],
-        derivative: &mut [f64],
-    ) -> ControlOutput<N, P> {
-        let with_gain = self.config.uses_gain_matrix();
-        let s = CompositeState::read(state, with_gain);
-        let (ev, ds) = self.derivative(t, q, qd, &s);
-        ds.write(derivative, with_gain);
-        ev.output
-    }
-}
-
-/// [`Composite`] at a fixed sample period (see the module docs).
-pub struct SampledComposite<M, R, const N: usize, const P: usize> {
-    law: Composite<M, R, N, P>,
-    filter: Option<DiscreteFilter<N>>,
-    period: f64,
-    alpha: f64,
-    state: CompositeState<N, P>,
-    started: bool,
-}
-
-impl<M, R, const N: usize, const P: usize> SampledComposite<M, R, N, P> {
-    /// The current state.
-    pub fn state(&self) -> &CompositeState<N, P> {
-        &self.state
-    }
+/// The composite law's sampled-time data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CompositeDiscrete {
+    /// The period h.
+    pub period: f64,
+    /// α = e^{−ah} of the prediction filter's exact ZOH discretization.
+    pub alpha: f64,
 }
 
 /// G⁺ = G − GW̄ᵀ(I/h + W̄GW̄ᵀ)⁻¹W̄G; `None` if the solve fails.
@@ -561,63 +476,68 @@ fn information_update<const N: usize, const P: usize>(
     ctl::all_finite(&updated).then_some(updated)
 }
 
-impl<M, R, const N: usize, const P: usize> SampledController<N, P> for SampledComposite<M, R, N, P>
+impl<M, const N: usize, const P: usize> SampledLaw<N, P> for Composite<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
-    fn period(&self) -> f64 {
-        self.period
+    type Discrete = CompositeDiscrete;
+
+    fn discretize(
+        &self,
+        h: f64,
+        _discretization: Discretization,
+    ) -> Result<CompositeDiscrete, ConfigError> {
+        Ok(CompositeDiscrete {
+            period: h,
+            alpha: libm::exp(-self.config.filter_bandwidth * h),
+        })
     }
 
-    fn reset(&mut self, _t0: f64, q0: &Vector<N>, qd0: &Vector<N>) {
-        self.state = self.law.initial(q0, qd0);
-        self.started = true;
-    }
-
-    fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P> {
-        if !self.started {
-            self.reset(t, q, qd);
-        }
-        let mut ev = self.law.evaluate_law(t, q, qd, &self.state);
-        if ev.output.status.input_not_finite {
-            return ev.output;
-        }
-        let h = self.period;
-        let direction = self.law.combined(&ev);
-        let cfg = self.law.config;
+    fn step(
+        &mut self,
+        discrete: &mut CompositeDiscrete,
+        state: &mut CompositeState<N, P>,
+        _t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
+    ) -> ControlOutput<N, P> {
+        let Some((tr, pr)) = self.evaluate(q, qd, desired, state) else {
+            return slotine_li::not_finite(desired, &state.lambda);
+        };
+        let mut out = Self::output(desired, &tr, &state.lambda);
+        let h = discrete.period;
+        let direction = self.combined(&tr, &pr);
+        let cfg = &self.config;
         let increment = match cfg.estimator {
             Estimator::Gradient { .. } => direction.component_mul(&cfg.tracking.gamma) * -h,
             Estimator::LeastSquares { .. } => {
-                let beta = self.law.forgetting(&self.state.gain);
-                if let Some(g) = information_update(&self.state.gain, &ev.filtered_regressor, h) {
-                    self.state.gain = g * (1.0 + h * beta);
+                let beta = self.forgetting(&state.gain);
+                if let Some(g) = information_update(&state.gain, &pr.filtered_regressor, h) {
+                    state.gain = g * (1.0 + h * beta);
                 }
-                -(self.state.gain * direction) * h
+                -(state.gain * direction) * h
             }
         };
         let adjusted = cfg.tracking.modifications.sampled_update(
-            &self.law.model,
+            &self.model,
             q,
-            &self.state.lambda,
+            &state.lambda,
             &increment,
             h,
-            Composite::<M, R, N, P>::error_norm(&ev),
-            ev.saturated,
+            Self::error_norm(&tr, &pr),
+            tr.status.torque_saturated,
         );
-        self.state.lambda = adjusted.value;
-        ev.output.status.adaptation_projected = adjusted.projected;
+        state.lambda = adjusted.value;
+        out.status.adaptation_projected = adjusted.projected;
         // Exact ZOH of a/(s + a): y⁺ = αy + (1 − α)x with x held.
-        let (alpha, beta) = (self.alpha, 1.0 - self.alpha);
-        let s = &mut self.state;
-        s.momentum_regressor = s.momentum_regressor * alpha + ev.terms.momentum_regressor * beta;
-        s.momentum_known = s.momentum_known * alpha + ev.terms.momentum_known * beta;
-        s.rest_regressor = s.rest_regressor * alpha + ev.terms.rest_regressor * beta;
-        s.rest_known = s.rest_known * alpha + ev.terms.rest_known * beta;
-        s.torque = s.torque * alpha + ev.output.torque * beta;
-        if let Some(f) = &self.filter {
-            (s.ref_q, s.ref_v) = f.step(&s.ref_q, &s.ref_v, &ev.filter_input);
-        }
-        ev.output
+        let (alpha, beta) = (discrete.alpha, 1.0 - discrete.alpha);
+        let s = state;
+        s.momentum_regressor = s.momentum_regressor * alpha + pr.terms.momentum_regressor * beta;
+        s.momentum_known = s.momentum_known * alpha + pr.terms.momentum_known * beta;
+        s.rest_regressor = s.rest_regressor * alpha + pr.terms.rest_regressor * beta;
+        s.rest_known = s.rest_known * alpha + pr.terms.rest_known * beta;
+        s.torque = s.torque * alpha + tr.torque * beta;
+        out
     }
 }

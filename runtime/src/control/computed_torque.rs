@@ -1,67 +1,55 @@
-//! The non-adaptive baseline: the same feedback as [`Nam`](crate::control::nam::Nam) with λ̂
+//! The non-adaptive baseline: the same feedback as [`Nam`](crate::control::nam::Nam) with λ
 //! fixed, τ = D(q;λ)u + C(q,q̇;λ) + g(q;λ), u = K1 q + K2 q̇ + v.
 //!
-//! Its only state is the q_d filter of the paper's reference form (2N reals: q_d then q̇_d).
+//! Its only state is the reference filter of the paper's form (2N reals: q_d then q̇_d), which the
+//! shell of [`law`](crate::control::law) integrates or, sampled, advances by the same
+//! discretization as the sampled [`Nam`](crate::control::nam::Nam), so both follow the same model
+//! trajectory.
 
-use crate::control::filters::{self, DiscreteFilter};
 use crate::control::gains::Gains;
-use crate::control::reference::{self, Reference, ReferenceStatus};
-use crate::control::{self as ctl, ContinuousController, ControlOutput, SampledController, Status};
+use crate::control::law::{
+    ConfigError, ContinuousLaw, DesiredMotion, Discretization, LawState, SampledLaw,
+};
+use crate::control::{self as ctl, ControlOutput};
 use crate::manipulator::{Manipulator, Vector};
 
 /// Computed torque with fixed parameters λ (P).
-pub struct ComputedTorque<M, R, const N: usize, const P: usize> {
+#[derive(Clone, Debug)]
+pub struct ComputedTorque<M, const N: usize, const P: usize> {
     model: M,
-    reference: R,
     gains: Gains<N>,
     lambda: Vector<P>,
-    filter: Option<DiscreteFilter<N>>,
-    ref_q: Vector<N>,
-    ref_v: Vector<N>,
 }
 
-impl<M, R, const N: usize, const P: usize> ComputedTorque<M, R, N, P>
+impl<M, const N: usize, const P: usize> ComputedTorque<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
-    /// Computed torque on `model` at parameters `lambda`.
-    pub fn new(model: M, reference: R, gains: Gains<N>, lambda: Vector<P>) -> Self {
-        Self {
+    /// Computed torque on `model` with gains K at parameters `lambda`;
+    /// [`ConfigError::InitialEstimate`] when λ is not finite.
+    pub fn new(model: M, gains: Gains<N>, lambda: Vector<P>) -> Result<Self, ConfigError> {
+        if !ctl::all_finite(&lambda) {
+            return Err(ConfigError::InitialEstimate);
+        }
+        Ok(Self {
             model,
-            reference,
             gains,
             lambda,
-            filter: None,
-            ref_q: Vector::zeros(),
-            ref_v: Vector::zeros(),
-        }
+        })
     }
 
-    /// The same controller sampled at period `h`; `None` for an invalid period or one too long
-    /// for the sampled loop to be stable. The q_d filter of the paper's reference form is
-    /// discretized as the sampled loop ([`DiscreteFilter::sampled_loop`]), like the sampled
-    /// [`Nam`](crate::control::nam::Nam), so both follow the same model trajectory.
-    pub fn sampled(mut self, h: f64) -> Option<Self> {
-        self.filter = Some(DiscreteFilter::sampled_loop(&self.gains, h)?);
-        Some(self)
-    }
-
-    /// Torque and reference filter input at (t, q, q̇) with the q_d filter at `ref_q`.
+    /// τ = D(q;λ)u + C(q,q̇;λ) + g(q;λ) with u = K1 q + K2 q̇ + v; zero torque and
+    /// `input_not_finite` for a non-finite measurement or v.
     fn law(
-        &mut self,
-        t: f64,
+        &self,
         q: &Vector<N>,
         qd: &Vector<N>,
-        ref_q: &Vector<N>,
-    ) -> (ControlOutput<N, P>, Vector<N>) {
-        let mut status = Status::default();
-        let (desired, rs) = self.reference.desired(t);
-        status.reference_not_reached = rs != ReferenceStatus::Ok;
-        let resolved = reference::resolve(&desired, &self.gains, ref_q);
+        desired: &DesiredMotion<N>,
+    ) -> ControlOutput<N, P> {
+        let mut status = desired.status;
         let mut torque = Vector::zeros();
-        if ctl::all_finite(q) && ctl::all_finite(qd) && ctl::all_finite(&resolved.v) {
-            let u = self.gains.feedback(q, qd) + resolved.v;
+        if ctl::all_finite(q) && ctl::all_finite(qd) && ctl::all_finite(&desired.v) {
+            let u = self.gains.feedback(q, qd) + desired.v;
             torque = self.model.mass_matrix(q, &self.lambda) * u
                 + self.model.coriolis(q, qd, &self.lambda)
                 + self.model.gravity(q, &self.lambda);
@@ -72,71 +60,117 @@ where
         } else {
             status.input_not_finite = true;
         }
-        (
-            ControlOutput {
-                torque,
-                q_desired: resolved.q_desired,
-                lambda_hat: self.lambda,
-                status,
-            },
-            resolved.filter_input,
-        )
+        ControlOutput {
+            torque,
+            q_desired: desired.q,
+            lambda_hat: self.lambda,
+            status,
+        }
     }
 }
 
-impl<M, R, const N: usize, const P: usize> ContinuousController<N, P> for ComputedTorque<M, R, N, P>
+/// Computed torque's state: the reference filter of the paper's form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ComputedTorqueState<const N: usize> {
+    /// q_d of the paper's reference form (N); unused for joint trajectories.
+    pub ref_q: Vector<N>,
+    /// q̇_d (N).
+    pub ref_v: Vector<N>,
+}
+
+impl<const N: usize> ComputedTorqueState<N> {
+    /// The filter at rest.
+    pub fn zeros() -> Self {
+        Self {
+            ref_q: Vector::zeros(),
+            ref_v: Vector::zeros(),
+        }
+    }
+}
+
+/// The flat form: q_d, then q̇_d.
+impl<const N: usize> LawState<N> for ComputedTorqueState<N> {
+    /// 2N.
+    const LEN: usize = 2 * N;
+
+    fn write(&self, out: &mut [f64]) {
+        ctl::pack(out, &[self.ref_q.as_slice(), self.ref_v.as_slice()]);
+    }
+
+    fn read(flat: &[f64]) -> Self {
+        let mut s = Self::zeros();
+        let mut it = flat.iter();
+        ctl::unpack(&mut s.ref_q, &mut it);
+        ctl::unpack(&mut s.ref_v, &mut it);
+        s
+    }
+
+    fn reference(&self) -> (&Vector<N>, &Vector<N>) {
+        (&self.ref_q, &self.ref_v)
+    }
+
+    fn reference_mut(&mut self) -> (&mut Vector<N>, &mut Vector<N>) {
+        (&mut self.ref_q, &mut self.ref_v)
+    }
+}
+
+impl<M, const N: usize, const P: usize> ContinuousLaw<N, P> for ComputedTorque<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
-    fn state_len(&self) -> usize {
-        2 * N
+    type State = ComputedTorqueState<N>;
+
+    fn reference_gains(&self) -> Option<&Gains<N>> {
+        Some(&self.gains)
     }
 
-    fn initial_state(&mut self, _t0: f64, _q0: &Vector<N>, _qd0: &Vector<N>, state: &mut [f64]) {
-        state.iter_mut().for_each(|x| *x = 0.0);
+    /// The fixed λ.
+    fn estimate<'a>(&'a self, _state: &'a ComputedTorqueState<N>) -> &'a Vector<P> {
+        &self.lambda
     }
 
-    fn evaluate(
+    fn initial(
         &mut self,
-        t: f64,
+        _t0: f64,
+        _q0: &Vector<N>,
+        _qd0: &Vector<N>,
+        _desired: &mut dyn FnMut() -> DesiredMotion<N>,
+    ) -> ComputedTorqueState<N> {
+        ComputedTorqueState::zeros()
+    }
+
+    fn derivative(
+        &mut self,
+        _t: f64,
         q: &Vector<N>,
         qd: &Vector<N>,
-        state: &[f64],
-        derivative: &mut [f64],
-    ) -> ControlOutput<N, P> {
-        let mut it = state.iter();
-        let (mut rq, mut rv) = (Vector::<N>::zeros(), Vector::<N>::zeros());
-        ctl::unpack(&mut rq, &mut it);
-        ctl::unpack(&mut rv, &mut it);
-        let (out, input) = self.law(t, q, qd, &rq);
-        let (dq, dv) = filters::derivative(&self.gains, &rq, &rv, &input);
-        ctl::pack(derivative, &[dq.as_slice(), dv.as_slice()]);
-        out
+        desired: &DesiredMotion<N>,
+        _state: &ComputedTorqueState<N>,
+    ) -> (ControlOutput<N, P>, ComputedTorqueState<N>) {
+        (self.law(q, qd, desired), ComputedTorqueState::zeros())
     }
 }
 
-impl<M, R, const N: usize, const P: usize> SampledController<N, P> for ComputedTorque<M, R, N, P>
+impl<M, const N: usize, const P: usize> SampledLaw<N, P> for ComputedTorque<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
-    /// The period given to [`ComputedTorque::sampled`] (0 if it was not made sampled).
-    fn period(&self) -> f64 {
-        self.filter.map_or(0.0, |f| f.period())
+    /// Nothing: the reference filter is the shell's.
+    type Discrete = ();
+
+    fn discretize(&self, _h: f64, _discretization: Discretization) -> Result<(), ConfigError> {
+        Ok(())
     }
 
-    fn reset(&mut self, _t0: f64, _q0: &Vector<N>, _qd0: &Vector<N>) {
-        self.ref_q = Vector::zeros();
-        self.ref_v = Vector::zeros();
-    }
-
-    fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P> {
-        let rq = self.ref_q;
-        let (out, input) = self.law(t, q, qd, &rq);
-        if let Some(f) = self.filter {
-            (self.ref_q, self.ref_v) = f.step(&self.ref_q, &self.ref_v, &input);
-        }
-        out
+    fn step(
+        &mut self,
+        _discrete: &mut (),
+        _state: &mut ComputedTorqueState<N>,
+        _t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
+    ) -> ControlOutput<N, P> {
+        self.law(q, qd, desired)
     }
 }

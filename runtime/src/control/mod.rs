@@ -11,6 +11,7 @@ pub mod composite;
 pub mod computed_torque;
 pub mod filters;
 pub mod gains;
+pub mod law;
 pub mod nam;
 pub mod reference;
 pub mod robust;
@@ -82,6 +83,10 @@ pub trait SampledController<const N: usize, const P: usize> {
     fn reset(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>);
     /// The torque to hold over [t, t + h) given the measurement (q, q̇) at t.
     fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P>;
+    /// The current parameter estimate λ̂ (P): after a `step`, the one the next step starts from.
+    /// (A step's [`ControlOutput::lambda_hat`] is the estimate its torque used, which for a law
+    /// that updates after the torque is one update behind this.)
+    fn estimate(&self) -> Vector<P>;
 }
 
 /// Cholesky factor of a symmetric matrix that must be comfortably positive definite: `None` when

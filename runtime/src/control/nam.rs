@@ -1,4 +1,4 @@
-//! K. Nam's direct adaptive controller (SPEC.md §3–4).
+//! K. Nam's direct adaptive controller.
 //!
 //! Control: τ = D̂(q)u + Ĉ(q,q̇) + ĝ(q) with D̂, Ĉ, ĝ the model at λ̂, u = K1 q + K2 q̇ + v, and
 //! v = H_t⁻¹(q_d) from the [`Reference`].
@@ -17,12 +17,14 @@
 //! - ε = Hλ̂ − χ̃q, ξ = q − q_d + ε − x_f,q, and dλ̂/dt = −κ Hᵀ(HHᵀ + δ0 I)⁻¹ξ (3.10), or the
 //!   equivalent R-ODE (3.11)–(3.14) with R(0) = I/δ0 and Ṙ = −R(Φ + Φᵀ)R, Φ = χv Hᵀ.
 //!
-//! Two ways to run it: [`Nam`] implements [`ContinuousController`] (state and state derivative,
-//! integrated together with the plant); [`SampledNam`] implements [`SampledController`] (the
-//! filters advance by their exact zero-order-hold discretization, λ̂ by a [`DiscreteUpdate`]).
+//! [`Nam`] plugs into the shell of [`law`](crate::control::law): `Controller::new(nam,
+//! reference)` runs it in continuous time (state and state derivative integrated with the
+//! plant), `.sampled(h)` at a fixed period (the filters advance by their exact discretization,
+//! λ̂ by the configured [`DiscreteUpdate`]; see [`NamDiscrete`] for the order of a sample).
 //!
-//! Optional [`Modifications`] (projection, σ-modification, dead zone, saturation) act on the rate
-//! (continuous) or the new estimate (sampled); `None` leaves the law exactly as above.
+//! [`Modifications`] (projection, σ-modification, dead zone, saturation) act on the rate
+//! (continuous) or the new estimate (sampled); [`Modifications::none`] leaves the law exactly as
+//! above.
 //!
 //! Singular or indefinite D̂ (its Cholesky factorization fails, or a squared pivot falls below
 //! `min_pivot_ratio` × its largest diagonal entry): [`Status::mass_matrix_fallback`] is set,
@@ -36,9 +38,11 @@
 
 use crate::control::filters::{self, DiscreteFilter};
 use crate::control::gains::Gains;
-use crate::control::reference::{self, Desired, Reference, ReferenceStatus, Resolved};
-use crate::control::robust::{ModificationError, Modifications};
-use crate::control::{self as ctl, ContinuousController, ControlOutput, SampledController, Status};
+use crate::control::law::{
+    ConfigError, ContinuousLaw, DesiredMotion, Discretization, LawState, SampledLaw,
+};
+use crate::control::robust::Modifications;
+use crate::control::{self as ctl, ControlOutput, Status};
 use crate::linalg;
 use crate::manipulator::{Manipulator, Matrix, Vector};
 
@@ -67,48 +71,6 @@ pub enum DiscreteUpdate {
     Implicit,
 }
 
-/// How the sampled controller's filters (χ, χ̃, the free response, q_d) are discretized.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Discretization {
-    /// Exact for the loop the sampled controller closes: the double integrator under a zero-order
-    /// hold with u = K x_k + v_k held ([`DiscreteFilter::sampled_loop`]). Refused when that loop is
-    /// unstable (h too long for K).
-    #[default]
-    SampledLoop,
-    /// Exact for the continuous filter H with its input held ([`DiscreteFilter::new`]).
-    HeldInput,
-}
-
-/// Why a configuration was refused.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ConfigError {
-    /// κ must be finite and ≥ 0.
-    Kappa,
-    /// δ0 must be finite and > 0.
-    Delta0,
-    /// λ̂(0) or the fallback contains a non-finite value, or `min_pivot_ratio` is not finite and
-    /// ≥ 0.
-    Parameters,
-    /// The sample period must be finite and > 0.
-    Period,
-    /// The modifications were refused.
-    Modifications(ModificationError),
-}
-
-impl core::fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            ConfigError::Kappa => f.write_str("kappa must be finite and non-negative"),
-            ConfigError::Delta0 => f.write_str("delta0 must be finite and positive"),
-            ConfigError::Parameters => f.write_str(
-                "lambda0 and fallback_lambda must be finite, min_pivot_ratio finite and >= 0",
-            ),
-            ConfigError::Period => f.write_str("sample period must be finite and positive"),
-            ConfigError::Modifications(e) => write!(f, "modifications: {e}"),
-        }
-    }
-}
-
 /// Configuration of [`Nam`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NamConfig<const N: usize, const P: usize> {
@@ -126,13 +88,16 @@ pub struct NamConfig<const N: usize, const P: usize> {
     pub fallback_lambda: Vector<P>,
     /// D̂ counts as singular when a squared Cholesky pivot is below this × its largest diagonal.
     pub min_pivot_ratio: f64,
-    /// Robust modifications of the update and the torque; `None` is the paper's law.
-    pub modifications: Option<Modifications<N, P>>,
+    /// How λ̂ advances over one period when sampled.
+    pub update: DiscreteUpdate,
+    /// Robust modifications of the update and the torque; [`Modifications::none`] is the paper's
+    /// law.
+    pub modifications: Modifications<N, P>,
 }
 
 impl<const N: usize, const P: usize> NamConfig<N, P> {
-    /// The paper's law: δ0 = 1e-3, the direct form, fallback λ̂(0), pivot ratio 1e-9, no
-    /// modifications.
+    /// The paper's law: δ0 = 1e-3, the direct form, fallback λ̂(0), pivot ratio 1e-9, the
+    /// implicit sampled update, no modifications.
     pub fn new(gains: Gains<N>, kappa: f64, lambda0: Vector<P>) -> Self {
         Self {
             gains,
@@ -142,28 +107,31 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
             form: AdaptationForm::Direct,
             fallback_lambda: lambda0,
             min_pivot_ratio: 1e-9,
-            modifications: None,
+            update: DiscreteUpdate::Implicit,
+            modifications: Modifications::none(),
         }
     }
 
-    fn validate(&self) -> Result<(), ConfigError> {
+    /// Checks every setting.
+    pub fn validate(&self) -> Result<(), ConfigError> {
         if !(self.kappa.is_finite() && self.kappa >= 0.0) {
-            return Err(ConfigError::Kappa);
+            return Err(ConfigError::AdaptationGain);
         }
         if !(self.delta0.is_finite() && self.delta0 > 0.0) {
-            return Err(ConfigError::Delta0);
+            return Err(ConfigError::Regularization);
         }
-        if !(ctl::all_finite(&self.lambda0)
-            && ctl::all_finite(&self.fallback_lambda)
-            && self.min_pivot_ratio.is_finite()
-            && self.min_pivot_ratio >= 0.0)
-        {
-            return Err(ConfigError::Parameters);
+        if !ctl::all_finite(&self.lambda0) {
+            return Err(ConfigError::InitialEstimate);
         }
-        if let Some(m) = &self.modifications {
-            m.validate().map_err(ConfigError::Modifications)?;
+        if !ctl::all_finite(&self.fallback_lambda) {
+            return Err(ConfigError::Fallback);
         }
-        Ok(())
+        if !(self.min_pivot_ratio.is_finite() && self.min_pivot_ratio >= 0.0) {
+            return Err(ConfigError::PivotRatio);
+        }
+        self.modifications
+            .validate()
+            .map_err(ConfigError::Modifications)
     }
 }
 
@@ -194,9 +162,6 @@ pub struct NamState<const N: usize, const P: usize> {
 }
 
 impl<const N: usize, const P: usize> NamState<N, P> {
-    /// Number of reals in the flat state: P + 2NP + 6N + N².
-    pub const LEN: usize = P + 2 * N * P + 6 * N + N * N;
-
     /// The state at the start of a run whose initial tracking error is x(0) − x_d(0) =
     /// (`q_error`, `qd_error`).
     pub fn initial(
@@ -230,9 +195,25 @@ impl<const N: usize, const P: usize> NamState<N, P> {
         }
     }
 
+    /// ε = Hλ̂ − χ̃q (3.6)/(4.21) (N).
+    pub fn epsilon(&self) -> Vector<N> {
+        self.chi_q * self.lambda - self.chit_q
+    }
+
+    /// ξ = q − q_d + ε − x_f,q (3.8) for the measured q and the desired q_d (N).
+    pub fn xi(&self, q: &Vector<N>, q_desired: &Vector<N>) -> Vector<N> {
+        q - q_desired + self.epsilon() - self.free_q
+    }
+}
+
+/// The flat form: fields in declaration order, matrices column-major.
+impl<const N: usize, const P: usize> LawState<N> for NamState<N, P> {
+    /// P + 2NP + 6N + N².
+    const LEN: usize = P + 2 * N * P + 6 * N + N * N;
+
     /// Writes the flat form (fields in declaration order, matrices column-major) into `out`;
     /// writing stops at the end of `out`.
-    pub fn write(&self, out: &mut [f64]) {
+    fn write(&self, out: &mut [f64]) {
         ctl::pack(
             out,
             &[
@@ -251,7 +232,7 @@ impl<const N: usize, const P: usize> NamState<N, P> {
     }
 
     /// Reads the flat form written by [`write`](Self::write); missing entries read as 0.
-    pub fn read(flat: &[f64]) -> Self {
+    fn read(flat: &[f64]) -> Self {
         let mut s = Self::zeros();
         let mut it = flat.iter();
         ctl::unpack(&mut s.lambda, &mut it);
@@ -267,14 +248,12 @@ impl<const N: usize, const P: usize> NamState<N, P> {
         s
     }
 
-    /// ε = Hλ̂ − χ̃q (3.6)/(4.21) (N).
-    pub fn epsilon(&self) -> Vector<N> {
-        self.chi_q * self.lambda - self.chit_q
+    fn reference(&self) -> (&Vector<N>, &Vector<N>) {
+        (&self.ref_q, &self.ref_v)
     }
 
-    /// ξ = q − q_d + ε − x_f,q (3.8) for the measured q and the desired q_d (N).
-    pub fn xi(&self, q: &Vector<N>, q_desired: &Vector<N>) -> Vector<N> {
-        q - q_desired + self.epsilon() - self.free_q
+    fn reference_mut(&mut self) -> (&mut Vector<N>, &mut Vector<N>) {
+        (&mut self.ref_q, &mut self.ref_v)
     }
 }
 
@@ -324,26 +303,21 @@ struct LawTerms<const N: usize> {
     defect: Vector<N>,
 }
 
-/// Nam's controller on model `M` following reference `R` (see the module docs).
-pub struct Nam<M, R, const N: usize, const P: usize> {
+/// Nam's law on model `M` (see the module docs): a [`ContinuousLaw`] and a [`SampledLaw`].
+#[derive(Clone, Debug)]
+pub struct Nam<M, const N: usize, const P: usize> {
     model: M,
-    reference: R,
     config: NamConfig<N, P>,
 }
 
-impl<M, R, const N: usize, const P: usize> Nam<M, R, N, P>
+impl<M, const N: usize, const P: usize> Nam<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
     /// Checks the configuration (the gains were checked Hurwitz when built).
-    pub fn new(model: M, reference: R, config: NamConfig<N, P>) -> Result<Self, ConfigError> {
+    pub fn new(model: M, config: NamConfig<N, P>) -> Result<Self, ConfigError> {
         config.validate()?;
-        Ok(Self {
-            model,
-            reference,
-            config,
-        })
+        Ok(Self { model, config })
     }
 
     /// The configuration.
@@ -354,35 +328,6 @@ where
     /// The model the controller computes with.
     pub fn model(&self) -> &M {
         &self.model
-    }
-
-    /// The reference.
-    pub fn reference_mut(&mut self) -> &mut R {
-        &mut self.reference
-    }
-
-    /// The initial state for x(0) = (q0, q̇0) at t0 (reads the reference at t0 for x_d(0)).
-    pub fn initial(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>) -> NamState<N, P> {
-        let (desired, _) = self.reference.desired(t0);
-        let (q_error, qd_error) = match desired {
-            Desired::Joint(s) if ctl::all_finite(&s.q) && ctl::all_finite(&s.qd) => {
-                (q0 - s.q, qd0 - s.qd)
-            }
-            _ => (*q0, *qd0),
-        };
-        NamState::initial(
-            &self.config.lambda0,
-            self.config.delta0,
-            &q_error,
-            &qd_error,
-        )
-    }
-
-    /// The reference at t resolved into v and q_d; flags an unreached reference in `status`.
-    fn resolve(&mut self, t: f64, state: &NamState<N, P>, status: &mut Status) -> Resolved<N> {
-        let (desired, reference_status) = self.reference.desired(t);
-        status.reference_not_reached |= reference_status != ReferenceStatus::Ok;
-        reference::resolve(&desired, &self.config.gains, &state.ref_q)
     }
 
     /// The Cholesky-checked D(q; λ) when it is comfortably positive definite.
@@ -447,8 +392,8 @@ where
             torque = Vector::zeros();
         }
         let mut defect = Vector::zeros();
-        if let Some(m) = &self.config.modifications {
-            let limited = m.limit_torque(&torque);
+        if !self.config.modifications.is_identity() {
+            let limited = self.config.modifications.limit_torque(&torque);
             status.torque_saturated |= limited.saturated;
             if limited.saturated
                 && let Some(ch) = &factor
@@ -477,35 +422,35 @@ where
         }
     }
 
-    /// Evaluates the control law at (t, q, q̇) in `state`; `fallback` is used when D̂ fails.
+    /// Evaluates the control law at (t, q, q̇) in `state` for the resolved `desired` motion;
+    /// `fallback` is used when D̂ fails.
     pub fn evaluate_law(
-        &mut self,
-        t: f64,
+        &self,
         q: &Vector<N>,
         qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
         state: &NamState<N, P>,
         fallback: &Vector<P>,
     ) -> NamEvaluation<N, P> {
-        let mut status = Status::default();
-        let resolved = self.resolve(t, state, &mut status);
-        if !inputs_finite(q, qd, &resolved) {
-            return NamEvaluation::not_finite(resolved.q_desired, state.lambda, status);
+        let mut status = desired.status;
+        if !inputs_finite(q, qd, desired) {
+            return NamEvaluation::not_finite(desired.q, state.lambda, status);
         }
-        let u = self.config.gains.feedback(q, qd) + resolved.v;
+        let u = self.config.gains.feedback(q, qd) + desired.v;
         let mut psi = Matrix::zeros();
         let terms =
             self.torque_and_regressor(q, qd, &u, &[&state.lambda, fallback], &mut status, &mut psi);
         NamEvaluation {
             output: ControlOutput {
                 torque: terms.torque,
-                q_desired: resolved.q_desired,
+                q_desired: desired.q,
                 lambda_hat: state.lambda,
                 status,
             },
             psi,
             u,
-            xi: state.xi(q, &resolved.q_desired),
-            reference_input: resolved.filter_input,
+            xi: state.xi(q, &desired.q),
+            reference_input: desired.filter_input,
             saturation_defect: terms.defect,
         }
     }
@@ -523,19 +468,71 @@ where
         ctl::all_finite(&rate).then_some(rate)
     }
 
-    /// Continuous time: the evaluation at (t, q, q̇, state) and dstate/dt.
-    pub fn derivative(
+    /// The λ̂ increment of one period h for the error ξ and H = χq.
+    fn increment(&self, h: f64, h_mat: &Matrix<N, P>, xi: &Vector<N>) -> Option<Vector<P>> {
+        let cfg = &self.config;
+        let gain = cfg.kappa * h;
+        let delta = match cfg.update {
+            DiscreteUpdate::ForwardEuler => {
+                let ch = regularized_gram(h_mat, cfg.delta0).cholesky()?;
+                h_mat.tr_mul(&ch.solve(xi)) * (-gain)
+            }
+            DiscreteUpdate::Implicit => implicit_increment(h_mat, xi, gain, cfg.delta0)?,
+        };
+        ctl::all_finite(&delta).then_some(delta)
+    }
+}
+
+impl<M, const N: usize, const P: usize> ContinuousLaw<N, P> for Nam<M, N, P>
+where
+    M: Manipulator<N, P>,
+{
+    type State = NamState<N, P>;
+
+    fn reference_gains(&self) -> Option<&Gains<N>> {
+        Some(&self.config.gains)
+    }
+
+    fn estimate<'a>(&'a self, state: &'a NamState<N, P>) -> &'a Vector<P> {
+        &state.lambda
+    }
+
+    /// x(0) − x_d(0) from the reference at t0 (x_d(0) = 0 in the paper's form, where q_d is the
+    /// zero-state response to v) starts the free response.
+    fn initial(
         &mut self,
-        t: f64,
+        _t0: f64,
+        q0: &Vector<N>,
+        qd0: &Vector<N>,
+        desired: &mut dyn FnMut() -> DesiredMotion<N>,
+    ) -> NamState<N, P> {
+        let d = desired();
+        let (q_error, qd_error) = if ctl::all_finite(&d.q) && ctl::all_finite(&d.qd) {
+            (q0 - d.q, qd0 - d.qd)
+        } else {
+            (*q0, *qd0)
+        };
+        NamState::initial(
+            &self.config.lambda0,
+            self.config.delta0,
+            &q_error,
+            &qd_error,
+        )
+    }
+
+    fn derivative(
+        &mut self,
+        _t: f64,
         q: &Vector<N>,
         qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
         state: &NamState<N, P>,
-    ) -> (NamEvaluation<N, P>, NamState<N, P>) {
+    ) -> (ControlOutput<N, P>, NamState<N, P>) {
         let fallback = self.config.fallback_lambda;
-        let mut ev = self.evaluate_law(t, q, qd, state, &fallback);
+        let mut ev = self.evaluate_law(q, qd, desired, state, &fallback);
         let mut ds = NamState::zeros();
         if ev.output.status.input_not_finite {
-            return (ev, ds);
+            return (ev.output, ds);
         }
         let gains = &self.config.gains;
         (ds.chi_q, ds.chi_v) = filters::derivative(gains, &state.chi_q, &state.chi_v, &ev.psi);
@@ -547,8 +544,6 @@ where
         );
         (ds.free_q, ds.free_v) =
             filters::derivative(gains, &state.free_q, &state.free_v, &ev.saturation_defect);
-        (ds.ref_q, ds.ref_v) =
-            filters::derivative(gains, &state.ref_q, &state.ref_v, &ev.reference_input);
         if self.config.form == AdaptationForm::Riccati {
             let phi = state.chi_v * state.chi_q.transpose();
             ds.r = -(state.r * (phi + phi.transpose()) * state.r);
@@ -556,73 +551,160 @@ where
         let status = &mut ev.output.status;
         if self.config.kappa > 0.0 && !status.mass_matrix_fallback {
             let raw = self.raw_rate(state, &ev.xi).unwrap_or_else(Vector::zeros);
-            ds.lambda = match &self.config.modifications {
-                None => raw,
-                Some(m) => {
-                    let adjusted = m.continuous_rate(
-                        &self.model,
-                        q,
-                        &state.lambda,
-                        &raw,
-                        ev.xi.norm(),
-                        status.torque_saturated,
-                    );
-                    status.adaptation_projected |= adjusted.projected;
-                    adjusted.value
-                }
+            let mods = &self.config.modifications;
+            ds.lambda = if mods.is_identity() {
+                raw
+            } else {
+                let adjusted = mods.continuous_rate(
+                    &self.model,
+                    q,
+                    &state.lambda,
+                    &raw,
+                    ev.xi.norm(),
+                    status.torque_saturated,
+                );
+                status.adaptation_projected |= adjusted.projected;
+                adjusted.value
             };
         }
-        (ev, ds)
-    }
-
-    /// Turns this controller into a sampled-data one at period `h` with the default
-    /// [`Discretization::SampledLoop`].
-    pub fn sampled(
-        self,
-        h: f64,
-        update: DiscreteUpdate,
-    ) -> Result<SampledNam<M, R, N, P>, ConfigError> {
-        self.sampled_with(h, update, Discretization::default())
-    }
-
-    /// Turns this controller into a sampled-data one at period `h`; [`ConfigError::Period`] for a
-    /// period that is not finite and positive, or too long for the sampled loop to be stable.
-    pub fn sampled_with(
-        self,
-        h: f64,
-        update: DiscreteUpdate,
-        discretization: Discretization,
-    ) -> Result<SampledNam<M, R, N, P>, ConfigError> {
-        let filter = match discretization {
-            Discretization::SampledLoop => DiscreteFilter::sampled_loop(&self.config.gains, h),
-            Discretization::HeldInput => DiscreteFilter::new(&self.config.gains, h),
-        }
-        .ok_or(ConfigError::Period)?;
-        let state = NamState::initial(
-            &self.config.lambda0,
-            self.config.delta0,
-            &Vector::zeros(),
-            &Vector::zeros(),
-        );
-        let last_valid = self.config.fallback_lambda;
-        Ok(SampledNam {
-            nam: self,
-            filter,
-            update,
-            state,
-            last_valid,
-            saturated: false,
-            started: false,
-        })
+        (ev.output, ds)
     }
 }
 
-fn inputs_finite<const N: usize>(q: &Vector<N>, qd: &Vector<N>, resolved: &Resolved<N>) -> bool {
+/// Nam's sampled-time data: the filters' discretization and what the law remembers between
+/// samples.
+///
+/// At each sample t_k: ξ(t_k) is formed with the reference read once, λ̂ advanced by the
+/// [`DiscreteUpdate`] (then by the modifications), the torque computed with the new λ̂, and the
+/// filters advanced to t_k + h by their exact discretization ([`Discretization`]) with Ψ̄(t_k)
+/// held. In the paper's reference form q_d is the discretized filter's response to v, so it is
+/// the model trajectory of the sampled loop. R is formed directly as (HHᵀ + δ0 I)⁻¹ (the Riccati
+/// form is a continuous-time device). If D̂ at the new λ̂ fails to factor, the update is refused
+/// (λ̂ kept) and the status says so.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NamDiscrete<const N: usize, const P: usize> {
+    filter: DiscreteFilter<N>,
+    last_valid: Vector<P>,
+    saturated: bool,
+}
+
+impl<const N: usize, const P: usize> NamDiscrete<N, P> {
+    /// The exact discretization of χ, χ̃ and the free response.
+    pub fn filter(&self) -> &DiscreteFilter<N> {
+        &self.filter
+    }
+
+    /// The last λ̂ whose D̂ factored at the measured q (the sampled fallback).
+    pub fn last_valid(&self) -> &Vector<P> {
+        &self.last_valid
+    }
+}
+
+impl<M, const N: usize, const P: usize> SampledLaw<N, P> for Nam<M, N, P>
+where
+    M: Manipulator<N, P>,
+{
+    type Discrete = NamDiscrete<N, P>;
+
+    fn discretize(
+        &self,
+        h: f64,
+        discretization: Discretization,
+    ) -> Result<NamDiscrete<N, P>, ConfigError> {
+        Ok(NamDiscrete {
+            filter: discretization.filter(&self.config.gains, h)?,
+            last_valid: self.config.fallback_lambda,
+            saturated: false,
+        })
+    }
+
+    fn restart(&self, discrete: &mut NamDiscrete<N, P>) {
+        discrete.last_valid = self.config.fallback_lambda;
+        discrete.saturated = false;
+    }
+
+    fn step(
+        &mut self,
+        discrete: &mut NamDiscrete<N, P>,
+        state: &mut NamState<N, P>,
+        _t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
+    ) -> ControlOutput<N, P> {
+        let mut status = desired.status;
+        if !inputs_finite(q, qd, desired) {
+            return NamEvaluation::not_finite(desired.q, state.lambda, status).output;
+        }
+        let h = discrete.filter.period();
+        let previous = state.lambda;
+        let xi = state.xi(q, &desired.q);
+        let cfg = &self.config;
+        let mut candidate = previous;
+        if cfg.kappa > 0.0 {
+            let raw = self
+                .increment(h, &state.chi_q, &xi)
+                .unwrap_or_else(Vector::zeros);
+            candidate = if cfg.modifications.is_identity() {
+                previous + raw
+            } else {
+                let adjusted = cfg.modifications.sampled_update(
+                    &self.model,
+                    q,
+                    &previous,
+                    &raw,
+                    h,
+                    xi.norm(),
+                    discrete.saturated,
+                );
+                status.adaptation_projected |= adjusted.projected;
+                adjusted.value
+            };
+        }
+        let u = cfg.gains.feedback(q, qd) + desired.v;
+        let last_valid = discrete.last_valid;
+        let mut psi = Matrix::zeros();
+        let terms = self.torque_and_regressor(
+            q,
+            qd,
+            &u,
+            &[&candidate, &previous, &last_valid],
+            &mut status,
+            &mut psi,
+        );
+        let (torque, used) = (terms.torque, terms.index);
+        // Only an estimate whose D̂ factored is kept; otherwise the update is refused.
+        state.lambda = if used == 0 { candidate } else { previous };
+        match used {
+            0 => discrete.last_valid = candidate,
+            1 => discrete.last_valid = previous,
+            _ => {}
+        }
+        discrete.saturated = status.torque_saturated;
+        let filter = &discrete.filter;
+        let psi_lambda = psi * state.lambda;
+        filter.step_in_place(&mut state.chi_q, &mut state.chi_v, &psi);
+        filter.step_in_place(&mut state.chit_q, &mut state.chit_v, &psi_lambda);
+        filter.step_in_place(&mut state.free_q, &mut state.free_v, &terms.defect);
+        ControlOutput {
+            torque,
+            q_desired: desired.q,
+            lambda_hat: state.lambda,
+            status,
+        }
+    }
+}
+
+fn inputs_finite<const N: usize>(
+    q: &Vector<N>,
+    qd: &Vector<N>,
+    desired: &DesiredMotion<N>,
+) -> bool {
     ctl::all_finite(q)
         && ctl::all_finite(qd)
-        && ctl::all_finite(&resolved.v)
-        && ctl::all_finite(&resolved.q_desired)
-        && ctl::all_finite(&resolved.filter_input)
+        && ctl::all_finite(&desired.v)
+        && ctl::all_finite(&desired.q)
+        && ctl::all_finite(&desired.filter_input)
 }
 
 /// The backward-Euler increment Δ = −g (I + g HᵀRH)⁻¹HᵀRξ with R = (HHᵀ + δ0 I)⁻¹ and g = κh,
@@ -641,171 +723,6 @@ fn implicit_increment<const N: usize, const P: usize>(
 /// HHᵀ + δ0 I (N×N).
 fn regularized_gram<const N: usize, const P: usize>(h: &Matrix<N, P>, delta0: f64) -> Matrix<N, N> {
     h * h.transpose() + Matrix::<N, N>::identity() * delta0
-}
-
-impl<M, R, const N: usize, const P: usize> ContinuousController<N, P> for Nam<M, R, N, P>
-where
-    M: Manipulator<N, P>,
-    R: Reference<N>,
-{
-    fn state_len(&self) -> usize {
-        NamState::<N, P>::LEN
-    }
-
-    fn initial_state(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>, state: &mut [f64]) {
-        self.initial(t0, q0, qd0).write(state);
-    }
-
-    fn evaluate(
-        &mut self,
-        t: f64,
-        q: &Vector<N>,
-        qd: &Vector<N>,
-        state: &[f64],
-        derivative: &mut [f64],
-    ) -> ControlOutput<N, P> {
-        let s = NamState::read(state);
-        let (ev, ds) = self.derivative(t, q, qd, &s);
-        ds.write(derivative);
-        ev.output
-    }
-}
-
-/// [`Nam`] sampled at a fixed period h. At each sample t_k: the reference is read once, ξ(t_k)
-/// formed, λ̂ advanced by the [`DiscreteUpdate`] (then by the modifications), the torque computed
-/// with the new λ̂, and the filters advanced to t_k + h by their exact discretization
-/// ([`Discretization`]) with Ψ̄(t_k) and v(t_k) held. In the paper's reference form q_d is the
-/// discretized filter's response to v, so it is the model trajectory of the sampled loop. R is formed directly as (HHᵀ + δ0 I)⁻¹ (the Riccati form is a continuous-time
-/// device). If D̂ at the new λ̂ fails to factor, the update is refused (λ̂ kept) and the status
-/// says so.
-pub struct SampledNam<M, R, const N: usize, const P: usize> {
-    nam: Nam<M, R, N, P>,
-    filter: DiscreteFilter<N>,
-    update: DiscreteUpdate,
-    state: NamState<N, P>,
-    last_valid: Vector<P>,
-    saturated: bool,
-    started: bool,
-}
-
-impl<M, R, const N: usize, const P: usize> SampledNam<M, R, N, P>
-where
-    M: Manipulator<N, P>,
-    R: Reference<N>,
-{
-    /// The current controller state (after the last `step`: the filters at t_k + h).
-    pub fn state(&self) -> &NamState<N, P> {
-        &self.state
-    }
-
-    /// The exact discretization in use.
-    pub fn filter(&self) -> &DiscreteFilter<N> {
-        &self.filter
-    }
-
-    /// The underlying continuous-time controller.
-    pub fn inner(&self) -> &Nam<M, R, N, P> {
-        &self.nam
-    }
-
-    /// The λ̂ increment of one period for the error ξ and H = χq.
-    fn increment(&self, h_mat: &Matrix<N, P>, xi: &Vector<N>) -> Option<Vector<P>> {
-        let cfg = &self.nam.config;
-        let gain = cfg.kappa * self.filter.period();
-        let delta = match self.update {
-            DiscreteUpdate::ForwardEuler => {
-                let ch = regularized_gram(h_mat, cfg.delta0).cholesky()?;
-                h_mat.tr_mul(&ch.solve(xi)) * (-gain)
-            }
-            DiscreteUpdate::Implicit => implicit_increment(h_mat, xi, gain, cfg.delta0)?,
-        };
-        ctl::all_finite(&delta).then_some(delta)
-    }
-}
-
-impl<M, R, const N: usize, const P: usize> SampledController<N, P> for SampledNam<M, R, N, P>
-where
-    M: Manipulator<N, P>,
-    R: Reference<N>,
-{
-    fn period(&self) -> f64 {
-        self.filter.period()
-    }
-
-    fn reset(&mut self, t0: f64, q0: &Vector<N>, qd0: &Vector<N>) {
-        self.state = self.nam.initial(t0, q0, qd0);
-        self.last_valid = self.nam.config.fallback_lambda;
-        self.saturated = false;
-        self.started = true;
-    }
-
-    fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P> {
-        if !self.started {
-            self.reset(t, q, qd);
-        }
-        let mut status = Status::default();
-        let resolved = self.nam.resolve(t, &self.state, &mut status);
-        if !inputs_finite(q, qd, &resolved) {
-            return NamEvaluation::not_finite(resolved.q_desired, self.state.lambda, status).output;
-        }
-        let previous = self.state.lambda;
-        let xi = self.state.xi(q, &resolved.q_desired);
-        let cfg = &self.nam.config;
-        let mut candidate = previous;
-        if cfg.kappa > 0.0 {
-            let raw = self
-                .increment(&self.state.chi_q, &xi)
-                .unwrap_or_else(Vector::zeros);
-            candidate = match &cfg.modifications {
-                None => previous + raw,
-                Some(m) => {
-                    let adjusted = m.sampled_update(
-                        &self.nam.model,
-                        q,
-                        &previous,
-                        &raw,
-                        self.filter.period(),
-                        xi.norm(),
-                        self.saturated,
-                    );
-                    status.adaptation_projected |= adjusted.projected;
-                    adjusted.value
-                }
-            };
-        }
-        let u = cfg.gains.feedback(q, qd) + resolved.v;
-        let last_valid = self.last_valid;
-        let mut psi = Matrix::zeros();
-        let terms = self.nam.torque_and_regressor(
-            q,
-            qd,
-            &u,
-            &[&candidate, &previous, &last_valid],
-            &mut status,
-            &mut psi,
-        );
-        let (torque, used) = (terms.torque, terms.index);
-        // Only an estimate whose D̂ factored is kept; otherwise the update is refused.
-        self.state.lambda = if used == 0 { candidate } else { previous };
-        match used {
-            0 => self.last_valid = candidate,
-            1 => self.last_valid = previous,
-            _ => {}
-        }
-        self.saturated = status.torque_saturated;
-        let (s, filter) = (&mut self.state, &self.filter);
-        let psi_lambda = psi * s.lambda;
-        filter.step_in_place(&mut s.chi_q, &mut s.chi_v, &psi);
-        filter.step_in_place(&mut s.chit_q, &mut s.chit_v, &psi_lambda);
-        filter.step_in_place(&mut s.free_q, &mut s.free_v, &terms.defect);
-        filter.step_in_place(&mut s.ref_q, &mut s.ref_v, &resolved.filter_input);
-        ControlOutput {
-            torque,
-            q_desired: resolved.q_desired,
-            lambda_hat: s.lambda,
-            status,
-        }
-    }
 }
 
 #[cfg(test)]

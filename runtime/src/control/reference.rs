@@ -1,7 +1,6 @@
 //! Desired trajectories: joint space, the paper's external input, and task space through
 //! damped-least-squares inverse kinematics.
 
-use crate::control::gains::Gains;
 use crate::manipulator::{Manipulator, Matrix, Vector};
 use nalgebra::Isometry3;
 
@@ -229,35 +228,5 @@ where
         let sample = (self.source)(t);
         let (joint, status) = self.solve(&sample);
         (Desired::Joint(joint), status)
-    }
-}
-
-/// The reference resolved for the control law: v and the desired joint position q_d.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Resolved<const N: usize> {
-    pub v: Vector<N>,
-    pub q_desired: Vector<N>,
-    /// Input of the internal reference filter (zero unless the reference is [`Desired::Input`]).
-    pub filter_input: Vector<N>,
-}
-
-/// v and q_d from a reference sample; `filter_q` is the internal filter's position, which is q_d
-/// in the paper's form.
-pub(crate) fn resolve<const N: usize>(
-    desired: &Desired<N>,
-    gains: &Gains<N>,
-    filter_q: &Vector<N>,
-) -> Resolved<N> {
-    match desired {
-        Desired::Joint(s) => Resolved {
-            v: gains.inverse_filter_input(&s.q, &s.qd, &s.qdd),
-            q_desired: s.q,
-            filter_input: Vector::zeros(),
-        },
-        Desired::Input(v) => Resolved {
-            v: *v,
-            q_desired: *filter_q,
-            filter_input: *v,
-        },
     }
 }

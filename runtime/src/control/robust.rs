@@ -41,6 +41,7 @@
 //! the COM), `joint.viscous|coulomb|armature`. Other names (e.g. a symbol monomial `l2^2`) are
 //! unconstrained.
 
+use crate::linalg::{jacobi_eigen, min_eigen};
 use crate::manipulator::{Manipulator, Matrix, Vector};
 
 /// Why a [`Modifications`] was refused.
@@ -324,74 +325,6 @@ fn project_pseudo_inertia(pi: &[f64; 10], margin: f64) -> [f64; 10] {
     }
 }
 
-/// Eigenvalues and eigenvectors (columns) of a symmetric matrix by cyclic Jacobi rotations: a
-/// fixed maximum of sweeps, no allocation, no failure (a non-finite input gives non-finite
-/// output).
-pub fn jacobi_eigen<const N: usize>(m: &Matrix<N, N>) -> (Vector<N>, Matrix<N, N>) {
-    let mut a = (m + m.transpose()) * 0.5;
-    let mut v = Matrix::<N, N>::identity();
-    let scale = a.iter().fold(0.0_f64, |s, x| s + x * x);
-    for _sweep in 0..50 {
-        let mut off = 0.0;
-        for p in 0..N {
-            for q in (p + 1)..N {
-                off += a[(p, q)] * a[(p, q)];
-            }
-        }
-        // Relative 1e-12 in norm: round-off keeps the off-diagonal part from shrinking further.
-        if off.is_nan() || off <= 1e-24 * scale {
-            break;
-        }
-        for p in 0..N {
-            for q in (p + 1)..N {
-                let apq = a[(p, q)];
-                if apq == 0.0 {
-                    continue;
-                }
-                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
-                let t = theta.signum() / (theta.abs() + libm::sqrt(theta * theta + 1.0));
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / libm::sqrt(t * t + 1.0);
-                let s = t * c;
-                for k in 0..N {
-                    let akp = a[(k, p)];
-                    let akq = a[(k, q)];
-                    a[(k, p)] = c * akp - s * akq;
-                    a[(k, q)] = s * akp + c * akq;
-                }
-                for k in 0..N {
-                    let apk = a[(p, k)];
-                    let aqk = a[(q, k)];
-                    a[(p, k)] = c * apk - s * aqk;
-                    a[(q, k)] = s * apk + c * aqk;
-                }
-                for k in 0..N {
-                    let vkp = v[(k, p)];
-                    let vkq = v[(k, q)];
-                    v[(k, p)] = c * vkp - s * vkq;
-                    v[(k, q)] = s * vkp + c * vkq;
-                }
-            }
-        }
-    }
-    (a.diagonal(), v)
-}
-
-/// The smallest eigenvalue of a symmetric matrix and a unit eigenvector of it.
-pub fn min_eigen<const N: usize>(m: &Matrix<N, N>) -> (f64, Vector<N>) {
-    let (values, vectors) = jacobi_eigen(m);
-    let mut best = 0;
-    for i in 1..N {
-        if values[i] < values[best] {
-            best = i;
-        }
-    }
-    if N == 0 {
-        return (f64::INFINITY, Vector::zeros());
-    }
-    (values[best], vectors.column(best).into_owned())
-}
-
 /// A constraint φ(λ) ≥ 0 at one λ: its value and gradient.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Constraint<const P: usize> {
@@ -509,12 +442,19 @@ impl<const N: usize, const P: usize> Modifications<N, P> {
         }
     }
 
-    /// Projection onto the physical set of model `M` (roles from `M::PARAM_NAMES`, margin
-    /// `margin`) and D̂(q) ⪰ `margin`·I; nothing else.
-    pub fn physical_for<M: Manipulator<N, P>>(margin: f64) -> Self {
+    /// Projection onto the physical set of model `M` (roles from `M::PARAM_NAMES`), whose
+    /// masses, COM inertias and armatures stay ≥ `physical_margin` and whose pseudo-inertias stay
+    /// ⪰ `physical_margin`·I ([`PhysicalSet::margin`], kg and kg·m²), and onto
+    /// {λ : λ_min(D(q; λ)) ≥ `mass_matrix_margin`} at the measured q
+    /// ([`mass_matrix_margin`](Self::mass_matrix_margin), kg·m²); nothing else. The two margins
+    /// bound different quantities: a body's inertia, and the whole arm's mass matrix.
+    pub fn physical_for<M: Manipulator<N, P>>(
+        physical_margin: f64,
+        mass_matrix_margin: f64,
+    ) -> Self {
         Self {
-            physical: Some(PhysicalSet::from_names(&M::PARAM_NAMES, margin)),
-            mass_matrix_margin: Some(margin),
+            physical: Some(PhysicalSet::from_names(&M::PARAM_NAMES, physical_margin)),
+            mass_matrix_margin: Some(mass_matrix_margin),
             ..Self::none()
         }
     }
@@ -766,20 +706,6 @@ fn remove_outward<const P: usize>(rate: &mut Vector<P>, c: &Constraint<P>) {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn jacobi_matches_a_known_spectrum() {
-        // Eigenvalues of [[2,1,0],[1,2,0],[0,0,5]] are 1, 3, 5.
-        let m = Matrix::<3, 3>::new(2.0, 1.0, 0.0, 1.0, 2.0, 0.0, 0.0, 0.0, 5.0);
-        let (mut values, vectors) = jacobi_eigen(&m);
-        let reconstructed = vectors * Matrix::<3, 3>::from_diagonal(&values) * vectors.transpose();
-        assert!((reconstructed - m).norm() < 1e-12);
-        values.as_mut_slice().sort_by(f64::total_cmp);
-        assert!((values - Vector::<3>::new(1.0, 3.0, 5.0)).norm() < 1e-12);
-        let (lmin, v) = min_eigen(&m);
-        assert!((lmin - 1.0).abs() < 1e-12);
-        assert!((m * v - v * lmin).norm() < 1e-12);
-    }
 
     #[test]
     fn pseudo_inertia_round_trips_and_flags_triangle_violation() {

@@ -8,50 +8,22 @@
 //! breaking the torque law (a [`Modifications`] projection keeps it physical when wanted).
 //!
 //! References: a joint trajectory is used directly; the paper's form (v given, q_d = H_t(v))
-//! is resolved with [`SlotineLiConfig::reference_gains`] by integrating the filter H, with
-//! q̈_d = K1 q_d + K2 q̇_d + v.
+//! is resolved by the shell of [`law`](crate::control::law) with
+//! [`SlotineLiConfig::reference_gains`] (the filter H, q̈_d = K1 q_d + K2 q̇_d + v).
 //!
 //! Sampled form: at t_k the torque is computed with λ̂_k and held; then
 //! λ̂_{k+1} = λ̂_k − hΓYᵀs (forward Euler, through [`Modifications::sampled_update`]) and the
-//! reference filter advances by its exact ZOH discretization.
+//! shell advances the reference filter by the same discretization as every other law.
+//!
+//! The tracking term ([`tracking`]) is the composite law's too.
 
-use crate::control::filters::{self, DiscreteFilter};
 use crate::control::gains::Gains;
-use crate::control::reference::{Desired, JointSample, Reference, ReferenceStatus};
-use crate::control::robust::{ModificationError, Modifications};
-use crate::control::{self as ctl, ContinuousController, ControlOutput, SampledController, Status};
+use crate::control::law::{
+    ConfigError, ContinuousLaw, DesiredMotion, Discretization, LawState, SampledLaw,
+};
+use crate::control::robust::Modifications;
+use crate::control::{self as ctl, ControlOutput, Status};
 use crate::manipulator::{Manipulator, Matrix, Vector};
-
-/// Why a Slotine–Li or composite configuration was refused.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LawConfigError {
-    /// Λ or K_D is not symmetric positive definite (or not finite).
-    Gains,
-    /// Γ has an entry that is not finite and positive, or λ̂(0) is not finite.
-    Adaptation,
-    /// A setting of the composite estimator is out of range.
-    Estimator,
-    /// The sample period must be finite and > 0.
-    Period,
-    /// A robust modification is invalid.
-    Modification(ModificationError),
-}
-
-impl core::fmt::Display for LawConfigError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            LawConfigError::Gains => {
-                f.write_str("Lambda and K_D must be symmetric positive definite")
-            }
-            LawConfigError::Adaptation => {
-                f.write_str("Gamma must be finite and positive, lambda0 finite")
-            }
-            LawConfigError::Estimator => f.write_str("composite estimator setting out of range"),
-            LawConfigError::Period => f.write_str("sample period must be finite and positive"),
-            LawConfigError::Modification(e) => write!(f, "robust modification: {e}"),
-        }
-    }
-}
 
 /// Configuration of [`SlotineLi`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,8 +36,9 @@ pub struct SlotineLiConfig<const N: usize, const P: usize> {
     pub gamma: Vector<P>,
     /// λ̂(0) (P).
     pub lambda0: Vector<P>,
-    /// K of the filter H used to resolve a [`Desired::Input`] reference (the paper's form);
-    /// `None` when only joint trajectories are used.
+    /// K of the filter H used to resolve a reference in the paper's form
+    /// ([`Desired::Input`](crate::control::reference::Desired::Input)); `None` when only joint
+    /// trajectories are used.
     pub reference_gains: Option<Gains<N>>,
     /// Robust modifications (default none).
     pub modifications: Modifications<N, P>,
@@ -85,17 +58,19 @@ impl<const N: usize, const P: usize> SlotineLiConfig<N, P> {
     }
 
     /// Checks every setting.
-    pub fn validate(&self) -> Result<(), LawConfigError> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         if !(is_spd(&self.lambda) && is_spd(&self.kd)) {
-            return Err(LawConfigError::Gains);
+            return Err(ConfigError::Gains);
         }
-        if !(self.gamma.iter().all(|g| g.is_finite() && *g > 0.0) && ctl::all_finite(&self.lambda0))
-        {
-            return Err(LawConfigError::Adaptation);
+        if !self.gamma.iter().all(|g| g.is_finite() && *g > 0.0) {
+            return Err(ConfigError::AdaptationGain);
+        }
+        if !ctl::all_finite(&self.lambda0) {
+            return Err(ConfigError::InitialEstimate);
         }
         self.modifications
             .validate()
-            .map_err(LawConfigError::Modification)
+            .map_err(ConfigError::Modifications)
     }
 }
 
@@ -116,9 +91,6 @@ pub struct SlotineLiState<const N: usize, const P: usize> {
 }
 
 impl<const N: usize, const P: usize> SlotineLiState<N, P> {
-    /// P + 2N.
-    pub const LEN: usize = P + 2 * N;
-
     /// λ̂ = λ̂(0), reference filter at rest.
     pub fn initial(lambda0: &Vector<P>) -> Self {
         Self {
@@ -127,9 +99,14 @@ impl<const N: usize, const P: usize> SlotineLiState<N, P> {
             ref_v: Vector::zeros(),
         }
     }
+}
 
-    /// Writes λ̂, q_d, q̇_d in that order.
-    pub fn write(&self, out: &mut [f64]) {
+/// The flat form: λ̂, q_d, q̇_d.
+impl<const N: usize, const P: usize> LawState<N> for SlotineLiState<N, P> {
+    /// P + 2N.
+    const LEN: usize = P + 2 * N;
+
+    fn write(&self, out: &mut [f64]) {
         ctl::pack(
             out,
             &[
@@ -140,8 +117,7 @@ impl<const N: usize, const P: usize> SlotineLiState<N, P> {
         );
     }
 
-    /// Reads what [`write`](Self::write) wrote; missing entries read as 0.
-    pub fn read(flat: &[f64]) -> Self {
+    fn read(flat: &[f64]) -> Self {
         let mut s = Self::initial(&Vector::zeros());
         let mut it = flat.iter();
         ctl::unpack(&mut s.lambda, &mut it);
@@ -149,51 +125,13 @@ impl<const N: usize, const P: usize> SlotineLiState<N, P> {
         ctl::unpack(&mut s.ref_v, &mut it);
         s
     }
-}
 
-/// The desired motion at t and the input of the reference filter (zero for joint trajectories).
-pub(crate) struct DesiredMotion<const N: usize> {
-    pub joint: JointSample<N>,
-    pub filter_input: Vector<N>,
-    pub status: Status,
-}
+    fn reference(&self) -> (&Vector<N>, &Vector<N>) {
+        (&self.ref_q, &self.ref_v)
+    }
 
-/// q_d, q̇_d, q̈_d from a reference; the paper's form uses the filter state (ref_q, ref_v).
-pub(crate) fn desired_motion<R: Reference<N>, const N: usize>(
-    reference: &mut R,
-    gains: Option<&Gains<N>>,
-    t: f64,
-    ref_q: &Vector<N>,
-    ref_v: &Vector<N>,
-) -> DesiredMotion<N> {
-    let mut status = Status::default();
-    let (desired, rs) = reference.desired(t);
-    status.reference_not_reached = rs != ReferenceStatus::Ok;
-    match desired {
-        Desired::Joint(joint) => DesiredMotion {
-            joint,
-            filter_input: Vector::zeros(),
-            status,
-        },
-        Desired::Input(v) => {
-            let qdd = match gains {
-                Some(g) => g.feedback(ref_q, ref_v) + v,
-                None => {
-                    // No filter to resolve the paper's form with: flag it, hold at rest.
-                    status.reference_not_reached = true;
-                    Vector::zeros()
-                }
-            };
-            DesiredMotion {
-                joint: JointSample {
-                    q: *ref_q,
-                    qd: *ref_v,
-                    qdd,
-                },
-                filter_input: if gains.is_some() { v } else { Vector::zeros() },
-                status,
-            }
-        }
+    fn reference_mut(&mut self) -> (&mut Vector<N>, &mut Vector<N>) {
+        (&mut self.ref_q, &mut self.ref_v)
     }
 }
 
@@ -213,7 +151,7 @@ pub fn sliding<const N: usize>(
     lambda: &Matrix<N, N>,
     q: &Vector<N>,
     qd: &Vector<N>,
-    desired: &JointSample<N>,
+    desired: &DesiredMotion<N>,
 ) -> Sliding<N> {
     let e = q - desired.q;
     let ed = qd - desired.qd;
@@ -226,45 +164,91 @@ pub fn sliding<const N: usize>(
     }
 }
 
-/// Everything one evaluation of the Slotine–Li law produces.
+/// The Slotine–Li tracking term at one evaluation, shared by the composite law.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SlotineLiEvaluation<const N: usize, const P: usize> {
-    /// Torque (after the saturation modification), q_d, λ̂, status.
-    pub output: ControlOutput<N, P>,
-    /// Y(q, q̇, q̇r, q̈r) (N×P).
+pub struct Tracking<const N: usize, const P: usize> {
+    /// τ = Yλ̂ + known − K_D s after the saturation modification (N).
+    pub torque: Vector<N>,
+    /// Y(q, q̇, q̇r, q̈r) (N×P); zero if not finite.
     pub regressor: Matrix<N, P>,
     /// Sliding variables.
     pub sliding: Sliding<N>,
-    /// Input of the reference filter (N).
-    pub filter_input: Vector<N>,
-    /// Whether the saturation modification clipped the torque.
-    pub saturated: bool,
+    /// The desired motion's status with `torque_replaced` and `torque_saturated` added.
+    pub status: Status,
 }
 
-/// Slotine–Li adaptive controller on model `M` following reference `R`.
-pub struct SlotineLi<M, R, const N: usize, const P: usize> {
+/// The tracking term τ = Y(q, q̇, q̇r, q̈r)λ̂ + known − K_D s of `config` at λ̂ = `lambda`, then
+/// limited by the modifications' saturation; a non-finite τ is replaced by the one at λ̂(0) (or
+/// zero). `None` when the measurement or the desired motion is not finite.
+pub fn tracking<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    model: &M,
+    config: &SlotineLiConfig<N, P>,
+    q: &Vector<N>,
+    qd: &Vector<N>,
+    desired: &DesiredMotion<N>,
+    lambda: &Vector<P>,
+) -> Option<Tracking<N, P>> {
+    if !(ctl::all_finite(q) && ctl::all_finite(qd) && desired.is_finite()) {
+        return None;
+    }
+    let mut status = desired.status;
+    let sl = sliding(&config.lambda, q, qd, desired);
+    let y = model.regressor_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
+    let known = model.known_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
+    let feedback = config.kd * sl.s;
+    let mut torque = y * lambda + known - feedback;
+    if !ctl::all_finite(&torque) {
+        status.torque_replaced = true;
+        torque = y * config.lambda0 + known - feedback;
+        if !ctl::all_finite(&torque) {
+            torque = Vector::zeros();
+        }
+    }
+    let limited = config.modifications.limit_torque(&torque);
+    status.torque_saturated = limited.saturated;
+    Some(Tracking {
+        torque: limited.torque,
+        regressor: if ctl::all_finite(&y) {
+            y
+        } else {
+            Matrix::zeros()
+        },
+        sliding: sl,
+        status,
+    })
+}
+
+/// The output of an evaluation whose measurement or desired motion was not finite: zero torque,
+/// `input_not_finite`.
+pub(crate) fn not_finite<const N: usize, const P: usize>(
+    desired: &DesiredMotion<N>,
+    lambda: &Vector<P>,
+) -> ControlOutput<N, P> {
+    let mut status = desired.status;
+    status.input_not_finite = true;
+    ControlOutput {
+        torque: Vector::zeros(),
+        q_desired: desired.q,
+        lambda_hat: *lambda,
+        status,
+    }
+}
+
+/// Slotine–Li's law on model `M`: a [`ContinuousLaw`] and a [`SampledLaw`].
+#[derive(Clone, Debug)]
+pub struct SlotineLi<M, const N: usize, const P: usize> {
     model: M,
-    reference: R,
     config: SlotineLiConfig<N, P>,
 }
 
-impl<M, R, const N: usize, const P: usize> SlotineLi<M, R, N, P>
+impl<M, const N: usize, const P: usize> SlotineLi<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
     /// Checks the configuration.
-    pub fn new(
-        model: M,
-        reference: R,
-        config: SlotineLiConfig<N, P>,
-    ) -> Result<Self, LawConfigError> {
+    pub fn new(model: M, config: SlotineLiConfig<N, P>) -> Result<Self, ConfigError> {
         config.validate()?;
-        Ok(Self {
-            model,
-            reference,
-            config,
-        })
+        Ok(Self { model, config })
     }
 
     /// The configuration.
@@ -277,210 +261,113 @@ where
         &self.model
     }
 
-    /// The torque law at (t, q, q̇) in `state`.
-    pub fn evaluate_law(
-        &mut self,
-        t: f64,
-        q: &Vector<N>,
-        qd: &Vector<N>,
-        state: &SlotineLiState<N, P>,
-    ) -> SlotineLiEvaluation<N, P> {
-        let cfg = &self.config;
-        let desired = desired_motion(
-            &mut self.reference,
-            cfg.reference_gains.as_ref(),
-            t,
-            &state.ref_q,
-            &state.ref_v,
-        );
-        let mut status = desired.status;
-        let mut ev = SlotineLiEvaluation {
-            output: ControlOutput {
-                torque: Vector::zeros(),
-                q_desired: desired.joint.q,
-                lambda_hat: state.lambda,
-                status,
-            },
-            regressor: Matrix::zeros(),
-            sliding: Sliding {
-                qd_r: Vector::zeros(),
-                qdd_r: Vector::zeros(),
-                s: Vector::zeros(),
-            },
-            filter_input: desired.filter_input,
-            saturated: false,
-        };
-        let j = &desired.joint;
-        if !(ctl::all_finite(q)
-            && ctl::all_finite(qd)
-            && ctl::all_finite(&j.q)
-            && ctl::all_finite(&j.qd)
-            && ctl::all_finite(&j.qdd))
-        {
-            status.input_not_finite = true;
-            ev.output.status = status;
-            ev.filter_input = Vector::zeros();
-            return ev;
-        }
-        let sl = sliding(&cfg.lambda, q, qd, j);
-        let y = self.model.regressor_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
-        let known = self.model.known_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
-        let feedback = cfg.kd * sl.s;
-        let mut torque = y * state.lambda + known - feedback;
-        if !ctl::all_finite(&torque) {
-            status.torque_replaced = true;
-            torque = y * cfg.lambda0 + known - feedback;
-            if !ctl::all_finite(&torque) {
-                torque = Vector::zeros();
-            }
-        }
-        let limited = cfg.modifications.limit_torque(&torque);
-        status.torque_saturated = limited.saturated;
-        ev.output.torque = limited.torque;
-        ev.output.status = status;
-        ev.saturated = limited.saturated;
-        ev.regressor = if ctl::all_finite(&y) {
-            y
-        } else {
-            Matrix::zeros()
-        };
-        ev.sliding = sl;
-        ev
-    }
-
     /// The law's own dλ̂/dt = −ΓYᵀs, before modifications.
-    fn raw_rate(&self, ev: &SlotineLiEvaluation<N, P>) -> Vector<P> {
-        (ev.regressor.transpose() * ev.sliding.s).component_mul(&self.config.gamma) * -1.0
+    fn raw_rate(&self, tr: &Tracking<N, P>) -> Vector<P> {
+        (tr.regressor.transpose() * tr.sliding.s).component_mul(&self.config.gamma) * -1.0
     }
 
-    /// Continuous time: the evaluation and dstate/dt.
-    pub fn derivative(
+    fn output(
+        desired: &DesiredMotion<N>,
+        tr: &Tracking<N, P>,
+        lambda: &Vector<P>,
+    ) -> ControlOutput<N, P> {
+        ControlOutput {
+            torque: tr.torque,
+            q_desired: desired.q,
+            lambda_hat: *lambda,
+            status: tr.status,
+        }
+    }
+}
+
+impl<M, const N: usize, const P: usize> ContinuousLaw<N, P> for SlotineLi<M, N, P>
+where
+    M: Manipulator<N, P>,
+{
+    type State = SlotineLiState<N, P>;
+
+    fn reference_gains(&self) -> Option<&Gains<N>> {
+        self.config.reference_gains.as_ref()
+    }
+
+    fn estimate<'a>(&'a self, state: &'a SlotineLiState<N, P>) -> &'a Vector<P> {
+        &state.lambda
+    }
+
+    fn initial(
         &mut self,
-        t: f64,
+        _t0: f64,
+        _q0: &Vector<N>,
+        _qd0: &Vector<N>,
+        _desired: &mut dyn FnMut() -> DesiredMotion<N>,
+    ) -> SlotineLiState<N, P> {
+        SlotineLiState::initial(&self.config.lambda0)
+    }
+
+    fn derivative(
+        &mut self,
+        _t: f64,
         q: &Vector<N>,
         qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
         state: &SlotineLiState<N, P>,
-    ) -> (SlotineLiEvaluation<N, P>, SlotineLiState<N, P>) {
-        let mut ev = self.evaluate_law(t, q, qd, state);
+    ) -> (ControlOutput<N, P>, SlotineLiState<N, P>) {
         let mut ds = SlotineLiState::initial(&Vector::zeros());
-        if ev.output.status.input_not_finite {
-            return (ev, ds);
-        }
-        if let Some(g) = &self.config.reference_gains {
-            (ds.ref_q, ds.ref_v) =
-                filters::derivative(g, &state.ref_q, &state.ref_v, &ev.filter_input);
-        }
-        let raw = self.raw_rate(&ev);
+        let Some(tr) = tracking(&self.model, &self.config, q, qd, desired, &state.lambda) else {
+            return (not_finite(desired, &state.lambda), ds);
+        };
+        let mut out = Self::output(desired, &tr, &state.lambda);
+        let raw = self.raw_rate(&tr);
         let adjusted = self.config.modifications.continuous_rate(
             &self.model,
             q,
             &state.lambda,
             &raw,
-            ev.sliding.s.norm(),
-            ev.saturated,
+            tr.sliding.s.norm(),
+            tr.status.torque_saturated,
         );
         ds.lambda = adjusted.value;
-        ev.output.status.adaptation_projected = adjusted.projected;
-        (ev, ds)
-    }
-
-    /// This controller sampled at period h.
-    pub fn sampled(self, h: f64) -> Result<SampledSlotineLi<M, R, N, P>, LawConfigError> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(LawConfigError::Period);
-        }
-        let filter = match &self.config.reference_gains {
-            Some(g) => Some(DiscreteFilter::new(g, h).ok_or(LawConfigError::Period)?),
-            None => None,
-        };
-        let state = SlotineLiState::initial(&self.config.lambda0);
-        Ok(SampledSlotineLi {
-            law: self,
-            filter,
-            period: h,
-            state,
-        })
+        out.status.adaptation_projected = adjusted.projected;
+        (out, ds)
     }
 }
 
-impl<M, R, const N: usize, const P: usize> ContinuousController<N, P> for SlotineLi<M, R, N, P>
+impl<M, const N: usize, const P: usize> SampledLaw<N, P> for SlotineLi<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
-    fn state_len(&self) -> usize {
-        SlotineLiState::<N, P>::LEN
+    /// The period h.
+    type Discrete = f64;
+
+    fn discretize(&self, h: f64, _discretization: Discretization) -> Result<f64, ConfigError> {
+        Ok(h)
     }
 
-    fn initial_state(&mut self, _t0: f64, _q0: &Vector<N>, _qd0: &Vector<N>, state: &mut [f64]) {
-        SlotineLiState::<N, P>::initial(&self.config.lambda0).write(state);
-    }
-
-    fn evaluate(
+    fn step(
         &mut self,
-        t: f64,
+        h: &mut f64,
+        state: &mut SlotineLiState<N, P>,
+        _t: f64,
         q: &Vector<N>,
         qd: &Vector<N>,
-        state: &[f64],
-        derivative: &mut [f64],
+        desired: &DesiredMotion<N>,
     ) -> ControlOutput<N, P> {
-        let s = SlotineLiState::read(state);
-        let (ev, ds) = self.derivative(t, q, qd, &s);
-        ds.write(derivative);
-        ev.output
-    }
-}
-
-/// [`SlotineLi`] at a fixed sample period (see the module docs).
-pub struct SampledSlotineLi<M, R, const N: usize, const P: usize> {
-    law: SlotineLi<M, R, N, P>,
-    filter: Option<DiscreteFilter<N>>,
-    period: f64,
-    state: SlotineLiState<N, P>,
-}
-
-impl<M, R, const N: usize, const P: usize> SampledSlotineLi<M, R, N, P> {
-    /// The current state.
-    pub fn state(&self) -> &SlotineLiState<N, P> {
-        &self.state
-    }
-}
-
-impl<M, R, const N: usize, const P: usize> SampledController<N, P> for SampledSlotineLi<M, R, N, P>
-where
-    M: Manipulator<N, P>,
-    R: Reference<N>,
-{
-    fn period(&self) -> f64 {
-        self.period
-    }
-
-    fn reset(&mut self, _t0: f64, _q0: &Vector<N>, _qd0: &Vector<N>) {
-        self.state = SlotineLiState::initial(&self.law.config.lambda0);
-    }
-
-    fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P> {
-        let mut ev = self.law.evaluate_law(t, q, qd, &self.state);
-        if ev.output.status.input_not_finite {
-            return ev.output;
-        }
-        let h = self.period;
-        let increment = self.law.raw_rate(&ev) * h;
-        let adjusted = self.law.config.modifications.sampled_update(
-            &self.law.model,
+        let Some(tr) = tracking(&self.model, &self.config, q, qd, desired, &state.lambda) else {
+            return not_finite(desired, &state.lambda);
+        };
+        let mut out = Self::output(desired, &tr, &state.lambda);
+        let increment = self.raw_rate(&tr) * *h;
+        let adjusted = self.config.modifications.sampled_update(
+            &self.model,
             q,
-            &self.state.lambda,
+            &state.lambda,
             &increment,
-            h,
-            ev.sliding.s.norm(),
-            ev.saturated,
+            *h,
+            tr.sliding.s.norm(),
+            tr.status.torque_saturated,
         );
-        self.state.lambda = adjusted.value;
-        ev.output.status.adaptation_projected = adjusted.projected;
-        if let Some(f) = &self.filter {
-            (self.state.ref_q, self.state.ref_v) =
-                f.step(&self.state.ref_q, &self.state.ref_v, &ev.filter_input);
-        }
-        ev.output
+        state.lambda = adjusted.value;
+        out.status.adaptation_projected = adjusted.projected;
+        out
     }
 }

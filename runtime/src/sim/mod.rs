@@ -1,7 +1,10 @@
 //! Closed-loop simulation (feature `std`): a [`Plant`] at the true parameters driven by a
-//! continuous-time controller (plant and controller states integrated together) or by a
-//! sampled-data controller (plant integrated between samples with τ held), by adaptive
-//! Dormand–Prince 5(4) whose steps land exactly on the output grid, so every record is a step end.
+//! continuous-time controller (plant and controller states integrated together,
+//! [`run_continuous`]) or by a sampled-data controller (plant integrated between samples with τ
+//! held, [`run_sampled`]), by adaptive Dormand–Prince 5(4) whose steps land exactly on the output
+//! grid, so every record is a step end. [`SimConfig`] adds measurement noise, a velocity
+//! differenced from the measured q, torque limits and a run-away guard; the plant can change its
+//! parameters at a time ([`Plant::with_change`]); [`window`] gives error and effort metrics.
 
 pub mod integrator;
 pub mod metrics;
@@ -27,9 +30,10 @@ pub struct Record<const N: usize, const P: usize> {
     pub qd: Vector<N>,
     /// Desired joint position q_d (N).
     pub q_desired: Vector<N>,
-    /// Task coordinates of the system, z = G(q) (N).
+    /// Task coordinates of the system, z = G(q) (N); zero without [`SimConfig::task`].
     pub z: Vector<N>,
-    /// Task coordinates of the model trajectory, r = G(q_d) (N).
+    /// Task coordinates of the model trajectory, r = G(q_d) (N); zero without
+    /// [`SimConfig::task`].
     pub r: Vector<N>,
     /// λ̂ of the controller (P).
     pub lambda_hat: Vector<P>,
@@ -93,6 +97,20 @@ impl Rng {
     }
 }
 
+/// What a sampled controller is given as q̇.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Velocity {
+    /// The plant's q̇ (plus its noise, if any).
+    #[default]
+    Measured,
+    /// A first-order low-pass (cutoff in Hz) of the difference (q_k − q_{k−1})/h of the
+    /// measured q, starting at 0; the q̇ noise is then not drawn. Sampled runs only.
+    Differenced {
+        /// Cutoff frequency (Hz).
+        cutoff_hz: f64,
+    },
+}
+
 /// Simulation settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimConfig<const N: usize> {
@@ -109,13 +127,29 @@ pub struct SimConfig<const N: usize> {
     pub noise: Option<Noise>,
     /// |τᵢ| ≤ limitᵢ (N).
     pub torque_limit: Option<Vector<N>>,
-    /// Task coordinates z of the records.
-    pub task: TaskSelection<N>,
+    /// q̇ given to a sampled controller.
+    pub velocity: Velocity,
+    /// A sampled run stops (with [`Run::stopped_at`]) once some |q̇ᵢ| reaches this (rad/s) or
+    /// q̇ is not finite: an arm that ran away would otherwise be integrated through ever faster
+    /// spinning.
+    pub max_speed: Option<f64>,
+    /// Task coordinates z of the records; `None` records zeros (e.g. 7 joints, where N of the
+    /// 6 pose rows cannot be picked).
+    pub task: Option<TaskSelection<N>>,
 }
 
 impl<const N: usize> SimConfig<N> {
-    /// Noise-free, unlimited, rtol 1e-9, atol 1e-11, max step 0.01 s, min step 1e-9 s.
+    /// Noise-free, unlimited, q̇ measured, no run-away guard, rtol 1e-9, atol 1e-11, max step
+    /// 0.01 s, min step 1e-9 s, task records in `task`.
     pub fn new(t_end: f64, dt_out: f64, task: TaskSelection<N>) -> Self {
+        Self {
+            task: Some(task),
+            ..Self::joint_space(t_end, dt_out)
+        }
+    }
+
+    /// As [`new`](Self::new) without task records.
+    pub fn joint_space(t_end: f64, dt_out: f64) -> Self {
         Self {
             t_end,
             dt_out,
@@ -127,7 +161,9 @@ impl<const N: usize> SimConfig<N> {
             min_step: 1e-9,
             noise: None,
             torque_limit: None,
-            task,
+            velocity: Velocity::Measured,
+            max_speed: None,
+            task: None,
         }
     }
 }
@@ -159,12 +195,30 @@ pub struct Run<const N: usize, const P: usize> {
     pub records: Vec<Record<N, P>>,
     /// Integrator work.
     pub stats: Stats,
+    /// When the run-away guard ([`SimConfig::max_speed`]) stopped the run.
+    pub stopped_at: Option<f64>,
+}
+
+fn task_coordinates<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    task: Option<&TaskSelection<N>>,
+    model: &M,
+    q: &Vector<N>,
+) -> Vector<N> {
+    task.map_or_else(Vector::zeros, |t| t.coordinates(&model.tip_pose(q)))
 }
 
 fn clamp_torque<const N: usize>(tau: &Vector<N>, limit: Option<&Vector<N>>) -> Vector<N> {
     match limit {
         Some(l) => Vector::<N>::from_fn(|i, _| tau[i].clamp(-l[i].abs(), l[i].abs())),
         None => *tau,
+    }
+}
+
+/// The q noise alone (a differenced velocity has no noise of its own).
+fn draw_q<const N: usize>(rng: &mut Rng, noise: Option<&Noise>) -> Vector<N> {
+    match noise {
+        Some(n) => Vector::<N>::from_fn(|_, _| n.q_std * rng.normal()),
+        None => Vector::zeros(),
     }
 }
 
@@ -210,9 +264,10 @@ pub fn run_continuous<M, C, const N: usize, const PP: usize, const PC: usize>(
 ) -> Result<Run<N, PC>, SimError>
 where
     M: Manipulator<N, PP>,
-    C: ContinuousController<N, PC>,
+    C: ContinuousController<N, PC> + ?Sized,
 {
     let steps = check(config)?;
+    let task = config.task.as_ref();
     let dim = 2 * N + controller.state_len();
     let mut y = std::vec![0.0; dim];
     y[..N].copy_from_slice(q0.as_slice());
@@ -242,10 +297,8 @@ where
             q,
             qd,
             q_desired: out.q_desired,
-            z: config.task.coordinates(&plant.model.tip_pose(&q)),
-            r: config
-                .task
-                .coordinates(&plant.model.tip_pose(&out.q_desired)),
+            z: task_coordinates(task, &plant.model, &q),
+            r: task_coordinates(task, &plant.model, &out.q_desired),
             lambda_hat: out.lambda_hat,
             torque: clamp_torque(&out.torque, limit.as_ref()),
             status: out.status,
@@ -280,6 +333,7 @@ where
     Ok(Run {
         records,
         stats: integrator.stats(),
+        stopped_at: None,
     })
 }
 
@@ -294,9 +348,10 @@ pub fn run_sampled<M, C, const N: usize, const PP: usize, const PC: usize>(
 ) -> Result<Run<N, PC>, SimError>
 where
     M: Manipulator<N, PP>,
-    C: SampledController<N, PC>,
+    C: SampledController<N, PC> + ?Sized,
 {
     check(config)?;
+    let task = config.task.as_ref();
     let h = controller.period();
     if !(h.is_finite() && h > 0.0) {
         return Err(SimError::Config(
@@ -313,15 +368,26 @@ where
     let mut rng = Rng::new(config.noise.map_or(0, |n| n.seed));
     let mut records = Vec::with_capacity(samples / every + 1);
     let change = plant.change.map(|c| c.0);
+    let mut differenced = Differenced::new(config.velocity, h);
+    let mut stopped_at = None;
     for k in 0..=samples {
         let t = k as f64 * h;
         let q = Vector::<N>::from_column_slice(&y[..N]);
         let qd = Vector::<N>::from_column_slice(&y[N..]);
-        let (nq, nqd) = draw::<N>(&mut rng, config.noise.as_ref());
+        let (q_meas, qd_meas) = match &mut differenced {
+            Some(d) => {
+                let q_meas = q + draw_q::<N>(&mut rng, config.noise.as_ref());
+                (q_meas, d.next(&q_meas))
+            }
+            None => {
+                let (nq, nqd) = draw::<N>(&mut rng, config.noise.as_ref());
+                (q + nq, qd + nqd)
+            }
+        };
         if k == 0 {
-            controller.reset(0.0, &(q + nq), &(qd + nqd));
+            controller.reset(0.0, &q_meas, &qd_meas);
         }
-        let out = controller.step(t, &(q + nq), &(qd + nqd));
+        let out = controller.step(t, &q_meas, &qd_meas);
         let tau = clamp_torque(&out.torque, config.torque_limit.as_ref());
         if k % every == 0 {
             records.push(Record {
@@ -329,16 +395,20 @@ where
                 q,
                 qd,
                 q_desired: out.q_desired,
-                z: config.task.coordinates(&plant.model.tip_pose(&q)),
-                r: config
-                    .task
-                    .coordinates(&plant.model.tip_pose(&out.q_desired)),
+                z: task_coordinates(task, &plant.model, &q),
+                r: task_coordinates(task, &plant.model, &out.q_desired),
                 lambda_hat: out.lambda_hat,
                 torque: tau,
                 status: out.status,
             });
         }
         if k == samples {
+            break;
+        }
+        if let Some(limit) = config.max_speed
+            && (qd.iter().any(|x| !x.is_finite()) || qd.amax() >= limit)
+        {
+            stopped_at = Some(t);
             break;
         }
         let (bounds, count) = segments(t, (k + 1) as f64 * h, change);
@@ -360,5 +430,38 @@ where
     Ok(Run {
         records,
         stats: integrator.stats(),
+        stopped_at,
     })
+}
+
+/// The differenced-velocity filter of [`Velocity::Differenced`].
+struct Differenced<const N: usize> {
+    alpha: f64,
+    h: f64,
+    previous: Option<Vector<N>>,
+    estimate: Vector<N>,
+}
+
+impl<const N: usize> Differenced<N> {
+    fn new(velocity: Velocity, h: f64) -> Option<Self> {
+        match velocity {
+            Velocity::Measured => None,
+            Velocity::Differenced { cutoff_hz } => Some(Self {
+                alpha: (-core::f64::consts::TAU * cutoff_hz * h).exp(),
+                h,
+                previous: None,
+                estimate: Vector::zeros(),
+            }),
+        }
+    }
+
+    /// The estimate after the measurement `q`.
+    fn next(&mut self, q: &Vector<N>) -> Vector<N> {
+        if let Some(previous) = self.previous {
+            self.estimate =
+                self.estimate * self.alpha + (q - previous) / self.h * (1.0 - self.alpha);
+        }
+        self.previous = Some(*q);
+        self.estimate
+    }
 }

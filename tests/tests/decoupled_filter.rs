@@ -5,7 +5,8 @@
 
 use dynreg::control::SampledController;
 use dynreg::control::gains::Gains;
-use dynreg::control::nam::{DiscreteUpdate, Discretization, Nam, NamConfig, NamState};
+use dynreg::control::law::{Controller, Discretization};
+use dynreg::control::nam::{DiscreteUpdate, Nam, NamConfig, NamState};
 use dynreg::control::reference::{JointSample, JointTrajectory};
 use dynreg::control::robust::{Modifications, Saturation};
 use dynreg::{Manipulator, Matrix, Vector};
@@ -40,7 +41,7 @@ fn run(
     gains: Gains<N>,
     update: DiscreteUpdate,
     discretization: Discretization,
-    modifications: Option<Modifications<N, P>>,
+    modifications: Modifications<N, P>,
     expect_decoupled: bool,
 ) -> (Vec<(Vector<N>, Vector<P>)>, NamState<N, P>) {
     let mut lambda0 = Panda.nominal();
@@ -49,12 +50,16 @@ fn run(
         *x *= 1.0 + 0.2 * ((i % 5) as f64 - 2.0) / 2.0;
     }
     let mut config = NamConfig::new(gains, 2.0, lambda0);
+    config.update = update;
     config.modifications = modifications;
-    let mut ctl = Nam::new(Panda, reference(), config)
-        .unwrap()
-        .sampled_with(H, update, discretization)
+    let mut ctl = Controller::new(Nam::new(Panda, config).unwrap(), reference())
+        .sampled_with(H, discretization)
         .unwrap();
-    assert_eq!(ctl.filter().is_decoupled(), expect_decoupled);
+    assert_eq!(ctl.discrete().filter().is_decoupled(), expect_decoupled);
+    assert_eq!(
+        ctl.reference_filter().map(|f| f.is_decoupled()),
+        Some(expect_decoupled)
+    );
     let (q0, qd0) = measurement(0);
     ctl.reset(0.0, &q0, &qd0);
     let outputs = (0..300)
@@ -89,7 +94,7 @@ fn per_joint_filters_match_the_dense_path() {
     let mut saturated_steps = 0;
     for update in [DiscreteUpdate::ForwardEuler, DiscreteUpdate::Implicit] {
         for discretization in [Discretization::SampledLoop, Discretization::HeldInput] {
-            for modifications in [None, Some(saturation)] {
+            for modifications in [Modifications::none(), saturation] {
                 let (fast, fast_state) =
                     run(decoupled, update, discretization, modifications, true);
                 let (dense, dense_state) =
@@ -98,7 +103,7 @@ fn per_joint_filters_match_the_dense_path() {
                 for (k, ((tf, lf), (td, ld))) in fast.iter().zip(&dense).enumerate() {
                     assert!(relative_difference(tf, td) < 1e-12, "{case}, step {k}: τ");
                     assert!(relative_difference(lf, ld) < 1e-12, "{case}, step {k}: λ̂");
-                    if modifications.is_some() && td.amax() >= 2.0 {
+                    if !modifications.is_identity() && td.amax() >= 2.0 {
                         saturated_steps += 1;
                     }
                 }
