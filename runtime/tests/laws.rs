@@ -413,3 +413,120 @@ fn invalid_configurations_are_refused() {
     let law = slotine_li(sl_config()).unwrap();
     assert_eq!(law.sampled(0.0).err(), Some(ConfigError::Period));
 }
+
+/// Through the shared trait, as a program that picks the law at run time holds it: `estimate()`
+/// is the λ̂ after the step's update, while the output carries the estimate the torque used
+/// (Slotine–Li updates after its torque, so it is one update behind).
+#[test]
+fn the_current_estimate_is_readable_through_the_shared_trait() {
+    let mut laws: Vec<Box<dyn SampledController<1, 3>>> = vec![
+        Box::new(slotine_li(sl_config()).unwrap().sampled(1e-3).unwrap()),
+        Box::new(
+            composite(composite_config(Estimator::LeastSquares {
+                initial_gain: 1.0,
+                forgetting: 0.1,
+                max_trace: 10.0,
+            }))
+            .unwrap()
+            .sampled(1e-3)
+            .unwrap(),
+        ),
+    ];
+    for law in &mut laws {
+        let q0 = Vector::<1>::new(0.3);
+        law.reset(0.0, &q0, &Vector::zeros());
+        assert_eq!(law.estimate(), wrong());
+        let mut used = Vec::new();
+        let mut current = Vec::new();
+        for k in 0..50 {
+            let t = k as f64 * 1e-3;
+            let q = Vector::<1>::new(0.3 + 0.1 * t);
+            let out = law.step(t, &q, &Vector::<1>::new(0.1));
+            used.push(out.lambda_hat);
+            current.push(law.estimate());
+        }
+        assert_eq!(used[0], wrong());
+        assert_ne!(current[0], wrong(), "the first step adapts");
+        for k in 1..50 {
+            assert_eq!(used[k], current[k - 1], "step {k}");
+        }
+    }
+}
+
+/// One reference resolver: in the paper's form (q_d = H_t(v)) every law's sampled q_d is the
+/// same discretized filter response, whatever the law does with it.
+#[test]
+fn every_law_tracks_the_same_reference() {
+    use dynreg::control::computed_torque::ComputedTorque;
+    use dynreg::control::gains::Gains;
+    use dynreg::control::reference::ExternalInput;
+    let gains = Gains::<1>::decoupled(3.0, 0.8).unwrap();
+    let v = |t: f64| Vector::<1>::new(2.0 * t.sin());
+    let input = || ExternalInput(v);
+    let mut sl = sl_config();
+    sl.reference_gains = Some(gains);
+    let mut laws: Vec<Box<dyn SampledController<1, 3>>> = vec![
+        Box::new(
+            Controller::new(SlotineLi::new(Pendulum, sl).unwrap(), input())
+                .sampled(1e-2)
+                .unwrap(),
+        ),
+        Box::new(
+            Controller::new(
+                Composite::new(
+                    Pendulum,
+                    CompositeConfig::new(
+                        sl,
+                        Estimator::Gradient {
+                            prediction_weight: 1.0,
+                        },
+                    ),
+                )
+                .unwrap(),
+                input(),
+            )
+            .sampled(1e-2)
+            .unwrap(),
+        ),
+        Box::new(
+            Controller::new(
+                ComputedTorque::new(Pendulum, gains, truth()).unwrap(),
+                input(),
+            )
+            .sampled(1e-2)
+            .unwrap(),
+        ),
+        Box::new(
+            Controller::new(
+                dynreg::control::nam::Nam::new(
+                    Pendulum,
+                    dynreg::control::nam::NamConfig::new(gains, 1.0, wrong()),
+                )
+                .unwrap(),
+                input(),
+            )
+            .sampled(1e-2)
+            .unwrap(),
+        ),
+    ];
+    let filter = dynreg::control::filters::DiscreteFilter::sampled_loop(&gains, 1e-2).unwrap();
+    let (mut p, mut w) = (Vector::<1>::zeros(), Vector::<1>::zeros());
+    let mut expected = Vec::new();
+    for k in 0..300 {
+        expected.push(p);
+        (p, w) = filter.step(&p, &w, &v(k as f64 * 1e-2));
+    }
+    assert!(
+        expected.iter().any(|p| p[0].abs() > 0.1),
+        "the reference moves"
+    );
+    for (i, law) in laws.iter_mut().enumerate() {
+        for (k, want) in expected.iter().enumerate() {
+            let t = k as f64 * 1e-2;
+            // Any measurement: q_d does not depend on it.
+            let q = Vector::<1>::new(0.5 * (3.0 * t).cos());
+            let out = law.step(t, &q, &Vector::zeros());
+            assert_eq!(out.q_desired, *want, "law {i}, step {k}");
+        }
+    }
+}
