@@ -8,8 +8,8 @@
 //!   the paper's form (v given, q_d = H_t(v)) the filter's state lives in the law's state and the
 //!   shell integrates it (continuous time) or advances it by one discretization ([`Sampled`]);
 //! - the two controller traits: [`Controller`] implements
-//!   [`ContinuousController`](crate::control::ContinuousController) for any [`ContinuousLaw`] and
-//!   [`Sampled`] implements [`SampledController`](crate::control::SampledController) for any
+//!   [`ContinuousController`] for any [`ContinuousLaw`] and
+//!   [`Sampled`] implements [`SampledController`] for any
 //!   [`SampledLaw`];
 //! - the flat state the simulator integrates ([`LawState`]);
 //! - the one error type every constructor returns ([`ConfigError`]).

@@ -1,11 +1,17 @@
-//! Controllers generic over a [`Manipulator`](crate::Manipulator): Nam's direct adaptive control
-//! and its non-adaptive baseline (computed torque), each runnable in continuous time (state and
-//! state derivative exposed for a simulator) or sampled at a fixed period.
+//! Control laws generic over a [`Manipulator`](crate::Manipulator), and the pieces they share.
 //!
-//! Data flow: reference ([`reference`](mod@reference)) → v and q_d → feedback
-//! u = K1 q + K2 q̇ + v ([`gains`]) → τ = D̂u + Ĉ + ĝ; the adaptive law filters the regressor
-//! through H ([`filters`]) and updates λ̂ ([`nam`]); [`robust`] holds the optional modifications
-//! every adaptive law applies.
+//! - [`law`]: the shell every law plugs into — the reference resolver, the flat state, the
+//!   continuous and sampled controller impls, [`ConfigError`](law::ConfigError).
+//! - The laws: [`nam`], [`slotine_li`], [`composite`], [`computed_torque`].
+//! - Their building blocks: [`gains`] (K, Hurwitz-checked), [`filters`] (H and its exact
+//!   discretizations), [`reference`](mod@reference) (joint, the paper's input form, task space),
+//!   [`robust`] (the modifications every adaptive law applies).
+//! - The traits a simulator or a program drives: [`ContinuousController`],
+//!   [`SampledController`]; what they return: [`ControlOutput`], [`Status`].
+//!
+//! Data flow of one evaluation: reference → [`law::resolve`] → q_d, q̇_d, q̈_d, v → the law's
+//! torque and update (with [`robust::Modifications`]) → [`ControlOutput`]; the shell advances the
+//! reference filter.
 
 pub mod composite;
 pub mod computed_torque;

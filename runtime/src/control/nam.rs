@@ -1,7 +1,7 @@
 //! K. Nam's direct adaptive controller.
 //!
 //! Control: τ = D̂(q)u + Ĉ(q,q̇) + ĝ(q) with D̂, Ĉ, ĝ the model at λ̂, u = K1 q + K2 q̇ + v, and
-//! v = H_t⁻¹(q_d) from the [`Reference`].
+//! v = H_t⁻¹(q_d) from the [`Reference`](crate::control::reference::Reference).
 //!
 //! Adaptation, with Ψ̄ = D̂⁻¹ W(q, q̇, u) (W the model's `regressor`) and every filter the
 //! closed loop H(s) = (s²I − K2 s − K1)⁻¹:

@@ -54,6 +54,12 @@ pub trait Reference<const N: usize> {
 /// A joint trajectory given by a closure t ↦ (q_d, q̇_d, q̈_d).
 pub struct JointTrajectory<F>(pub F);
 
+impl<F> core::fmt::Debug for JointTrajectory<F> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("JointTrajectory(..)")
+    }
+}
+
 impl<const N: usize, F: FnMut(f64) -> JointSample<N>> Reference<N> for JointTrajectory<F> {
     fn desired(&mut self, t: f64) -> (Desired<N>, ReferenceStatus) {
         (Desired::Joint((self.0)(t)), ReferenceStatus::Ok)
@@ -62,6 +68,12 @@ impl<const N: usize, F: FnMut(f64) -> JointSample<N>> Reference<N> for JointTraj
 
 /// The paper's reference: t ↦ v_ext(t); q_d = H_t(v_ext).
 pub struct ExternalInput<F>(pub F);
+
+impl<F> core::fmt::Debug for ExternalInput<F> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("ExternalInput(..)")
+    }
+}
 
 impl<const N: usize, F: FnMut(f64) -> Vector<N>> Reference<N> for ExternalInput<F> {
     fn desired(&mut self, t: f64) -> (Desired<N>, ReferenceStatus) {
@@ -145,6 +157,16 @@ pub struct TaskSpace<M, F, const N: usize, const P: usize> {
     source: F,
     guess: Vector<N>,
     settings: IkSettings,
+}
+
+impl<M, F, const N: usize, const P: usize> core::fmt::Debug for TaskSpace<M, F, N, P> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.debug_struct("TaskSpace")
+            .field("selection", &self.selection)
+            .field("guess", &self.guess)
+            .field("settings", &self.settings)
+            .finish_non_exhaustive()
+    }
 }
 
 impl<M, F, const N: usize, const P: usize> TaskSpace<M, F, N, P> {

@@ -84,6 +84,7 @@ const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
 /// The integrator with its work buffers; `step` carries the step size from one call to the next.
+#[derive(Debug)]
 pub struct DormandPrince {
     tolerances: Tolerances,
     step: f64,
