@@ -1,11 +1,20 @@
-//! The paper's two-link arm in closed form, written out by hand from SPEC.md §1–§2 (the paper's
-//! typos corrected), against the generated planar2 and planar2_length models.
+//! The paper's two-link arm in closed form, written out by hand from the paper's §1–§2 (its
+//! typos corrected), against the generated planar2, planar2_standard and planar2_length models,
+//! and the task-space reference through inverse kinematics on it.
+#![allow(dead_code)] // the closed-form module implements more than these tests read
 
+#[path = "support/planar2_closed_form.rs"]
+mod closed_form;
 mod support;
 
+use dynreg::control::reference::{
+    Desired, IkSettings, JointSample, Reference, ReferenceStatus, TaskSample, TaskSelection,
+    TaskSpace,
+};
 use dynreg::{Manipulator, Matrix, PhysicalParameters, Vector};
 use dynreg_robots::planar2::Planar2;
 use dynreg_robots::planar2_length::Planar2Length;
+use dynreg_robots::planar2_standard::Planar2Standard;
 use support::{Rng, TOL, assert_close};
 
 const L1: f64 = 0.5;
@@ -117,24 +126,16 @@ fn the_printed_typos_would_be_caught() {
 }
 
 /// D, C, g and the Christoffel matrix of SPEC.md §1 at λ = [I2, m2].
+/// D, C, g and the Christoffel matrix of the closed-form Lagrangian at λ = [I2, m2].
 fn lagrangian(p: &Point, i2: f64, m2: f64) -> (Matrix<2, 2>, Vector<2>, Vector<2>, Matrix<2, 2>) {
-    let (lc1, lc2) = (L1 / 2.0, L2 / 2.0);
-    let (h1, h2) = (M1 * lc1, m2 * lc2);
-    let (j1, j2) = (I1 + M1 * lc1 * lc1, i2 + m2 * lc2 * lc2);
-    let (q1, q2) = (p.q[0], p.q[1]);
-    let (qd1, qd2) = (p.qd[0], p.qd[1]);
-    let (c1, s2, c2, c12) = (q1.cos(), q2.sin(), q2.cos(), (q1 + q2).cos());
-    let d = Matrix::<2, 2>::new(
-        j1 + j2 + m2 * L1 * L1 + 2.0 * L1 * h2 * c2,
-        j2 + L1 * h2 * c2,
-        j2 + L1 * h2 * c2,
-        j2,
-    );
-    let h = L1 * h2 * s2;
-    let c = Vector::<2>::new(-h * (2.0 * qd1 * qd2 + qd2 * qd2), h * qd1 * qd1);
-    let g = Vector::<2>::new(G * ((h1 + m2 * L1) * c1 + h2 * c12), G * h2 * c12);
-    let christoffel = Matrix::<2, 2>::new(-h * qd2, -h * (qd1 + qd2), h * qd1, 0.0);
-    (d, c, g, christoffel)
+    let closed = closed_form::Planar2;
+    let lambda = Vector::<2>::new(i2, m2);
+    (
+        closed.mass_matrix(&p.q, &lambda),
+        closed.coriolis(&p.q, &p.qd, &lambda),
+        closed.gravity(&p.q, &lambda),
+        closed.coriolis_matrix(&p.q, &p.qd, &lambda),
+    )
 }
 
 #[test]
@@ -280,5 +281,141 @@ fn planar2_length_is_linear_in_l2_and_l2_squared() {
             &g,
             TOL,
         );
+    }
+}
+
+/// Link 2's standard parameters of planar2_standard with a point mass `mass` at its tip
+/// (l2 = 0.5 m along its x axis): m += mass, m·cx += mass·l2, Iyy and Izz += mass·l2².
+fn standard_with_tip_mass(mass: f64) -> Vector<10> {
+    let mut lambda = Planar2Standard.nominal();
+    for (name, delta) in [
+        ("link2.m", mass),
+        ("link2.mcx", mass * L2),
+        ("link2.Iyy", mass * L2 * L2),
+        ("link2.Izz", mass * L2 * L2),
+    ] {
+        let i = Planar2Standard::PARAM_NAMES
+            .iter()
+            .position(|n| *n == name)
+            .unwrap();
+        lambda[i] += delta;
+    }
+    lambda
+}
+
+fn states() -> Vec<(Vector<2>, Vector<2>, Vector<2>)> {
+    let mut out = Vec::new();
+    for k in 0..25 {
+        let a = k as f64 * 0.7;
+        out.push((
+            Vector::<2>::new(a.sin() * 2.5, (1.3 * a).cos() * 2.0),
+            Vector::<2>::new((0.5 * a).cos() * 3.0, a.sin() * -2.0),
+            Vector::<2>::new(a.cos() * 4.0, (2.0 * a).sin() * 5.0),
+        ));
+    }
+    out
+}
+
+#[test]
+fn generated_planar2_is_the_closed_form_lagrangian() {
+    let closed = closed_form::Planar2;
+    for (q, qd, u) in states() {
+        for lambda in [Vector::<2>::new(3.0, 30.0), Vector::<2>::new(3.5, 32.0)] {
+            let close = |a: f64, b: f64| (a - b).abs() < 1e-10 * (1.0 + b.abs());
+            let (dg, dc) = (
+                Planar2.mass_matrix(&q, &lambda),
+                closed.mass_matrix(&q, &lambda),
+            );
+            assert!(dg.iter().zip(dc.iter()).all(|(a, b)| close(*a, *b)));
+            let (cg, cc) = (
+                Planar2.coriolis(&q, &qd, &lambda),
+                closed.coriolis(&q, &qd, &lambda),
+            );
+            assert!(cg.iter().zip(cc.iter()).all(|(a, b)| close(*a, *b)));
+            let (gg, gc) = (Planar2.gravity(&q, &lambda), closed.gravity(&q, &lambda));
+            assert!(gg.iter().zip(gc.iter()).all(|(a, b)| close(*a, *b)));
+        }
+        // W of the paper's §2 (its Ψ with the typos corrected).
+        let w = Planar2.regressor(&q, &qd, &u);
+        let (l1, l2, g) = (0.5, 0.5, 9.81);
+        let (s2, c2) = q[1].sin_cos();
+        let (c1, c12) = (q[0].cos(), (q[0] + q[1]).cos());
+        let spec = Matrix::<2, 2>::new(
+            u[0] + u[1],
+            0.25 * l2 * l2 * (u[0] + u[1]) + l1 * l2 * c2 * (u[0] + 0.5 * u[1]) + l1 * l1 * u[0]
+                - l1 * l2 * s2 * (0.5 * qd[1] * qd[1] + qd[0] * qd[1])
+                + (0.5 * l2 * c12 + l1 * c1) * g,
+            u[0] + u[1],
+            0.25 * l2 * l2 * (u[0] + u[1])
+                + 0.5 * l1 * l2 * c2 * u[0]
+                + 0.5 * l1 * l2 * s2 * qd[0] * qd[0]
+                + 0.5 * l2 * c12 * g,
+        );
+        assert!(
+            (w - spec).norm() < 1e-10 * (1.0 + spec.norm()),
+            "{w} vs {spec}"
+        );
+        let z = Planar2.tip_pose(&q).translation.vector;
+        let zc = closed.tip_pose(&q).translation.vector;
+        assert!((z - zc).norm() < 1e-12);
+    }
+}
+
+#[test]
+fn generated_standard_model_carries_the_point_mass_payload() {
+    let closed = closed_form::Planar2Standard;
+    let truth = standard_with_tip_mass(2.0);
+    let closed_truth = closed_form::Planar2Standard::with_tip_mass(2.0);
+    for (q, qd, qdd) in states() {
+        let a = Planar2Standard.inverse_dynamics(&q, &qd, &qdd, &truth);
+        let b = closed.inverse_dynamics(&q, &qd, &qdd, &closed_truth);
+        assert!((a - b).norm() < 1e-10 * (1.0 + b.norm()), "{a} vs {b}");
+        // And the nominal link is the paper's arm at [3, 30].
+        let n = Planar2Standard.inverse_dynamics(&q, &qd, &qdd, &Planar2Standard.nominal());
+        let p = Planar2.inverse_dynamics(&q, &qd, &qdd, &Vector::<2>::new(3.0, 30.0));
+        assert!((n - p).norm() < 1e-10 * (1.0 + p.norm()));
+    }
+}
+
+#[test]
+fn task_space_reference_recovers_the_joint_trajectory() {
+    // r(t) = G(q_d(t)) of a known joint trajectory; IK with the generated Jacobian and J̇q̇ must
+    // give back q_d, q̇_d, q̈_d.
+    let joint = |t: f64| JointSample {
+        q: Vector::<2>::new(0.6 + 0.3 * t.sin(), 1.2 + 0.4 * (0.7 * t).cos()),
+        qd: Vector::<2>::new(0.3 * t.cos(), -0.28 * (0.7 * t).sin()),
+        qdd: Vector::<2>::new(-0.3 * t.sin(), -0.196 * (0.7 * t).cos()),
+    };
+    let task = move |t: f64| {
+        let s = joint(t);
+        let j = Planar2.tip_jacobian(&s.q);
+        let jdqd = Planar2.tip_jacobian_dot_qd(&s.q, &s.qd);
+        let p = Planar2.tip_pose(&s.q).translation.vector;
+        let rd = j * s.qd;
+        let rdd = j * s.qdd + jdqd;
+        TaskSample {
+            r: Vector::<2>::new(p[0], p[1]),
+            rd: Vector::<2>::new(rd[0], rd[1]),
+            rdd: Vector::<2>::new(rdd[0], rdd[1]),
+        }
+    };
+    let mut reference = TaskSpace::new(
+        Planar2,
+        TaskSelection::new([0, 1]).unwrap(),
+        task,
+        Vector::<2>::new(0.5, 1.0),
+        IkSettings::default(),
+    );
+    for k in 0..200 {
+        let t = k as f64 * 0.05;
+        let (desired, status) = reference.desired(t);
+        assert_eq!(status, ReferenceStatus::Ok);
+        let Desired::Joint(s) = desired else {
+            panic!("a task reference yields joint samples")
+        };
+        let want = joint(t);
+        assert!((s.q - want.q).norm() < 1e-9, "t = {t}");
+        assert!((s.qd - want.qd).norm() < 1e-8, "t = {t}");
+        assert!((s.qdd - want.qdd).norm() < 1e-7, "t = {t}");
     }
 }

@@ -1,4 +1,4 @@
-//! The planar two-link arm of the paper (SPEC.md §1–2) in closed form, two parameterizations:
+//! The planar two-link arm of the paper (its §1–2) in closed form, two parameterizations:
 //!
 //! - [`Planar2`]: the paper's λ = [I2, m2] (I2 about link 2's COM, COM at mid-link).
 //! - [`Planar2Standard`]: link 2's standard parameters about the joint-2 axis,
@@ -267,7 +267,7 @@ impl Planar2Standard {
     }
 
     /// Standard parameters of nominal link 2 plus a point mass `mass` at distance l2 from joint 2
-    /// (SPEC §1: (32, 8.5, 5.375) for 2 kg).
+    /// ((32, 8.5, 5.375) for 2 kg).
     pub fn with_tip_mass(mass: f64) -> Vector<3> {
         Self::from_paper(3.0, 30.0) + Vector::<3>::new(mass, mass * L2, mass * L2 * L2)
     }
