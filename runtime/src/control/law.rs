@@ -164,8 +164,10 @@ pub fn resolve<const N: usize>(
     filter_q: &Vector<N>,
     filter_v: &Vector<N>,
 ) -> DesiredMotion<N> {
-    let mut status = Status::default();
-    status.reference_not_reached = reference_status != ReferenceStatus::Ok;
+    let mut status = Status {
+        reference_not_reached: reference_status != ReferenceStatus::Ok,
+        ..Status::default()
+    };
     match desired {
         Desired::Joint(s) => DesiredMotion {
             q: s.q,
