@@ -422,8 +422,9 @@ where
         }
     }
 
-    /// Evaluates the control law at (t, q, q̇) in `state` for the resolved `desired` motion;
-    /// `fallback` is used when D̂ fails.
+    /// The torque τ = D̂(q)u + Ĉ(q,q̇) + ĝ(q) with u = K1 q + K2 q̇ + v, and Ψ̄ = D̂⁻¹W(q,q̇,u) and
+    /// ξ = q − q_d + ε − x_f,q, at (q, q̇) in `state` for the resolved `desired` motion;
+    /// `fallback` replaces λ̂ when D̂ fails to factor.
     pub fn evaluate_law(
         &self,
         q: &Vector<N>,
