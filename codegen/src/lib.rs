@@ -11,4 +11,5 @@ pub mod numeric;
 pub mod spec;
 
 pub use builder::{Builder, Error, Generated, generate_to_string};
+pub use derive::{Derived, Inputs, derive};
 pub use spec::{JointExtras, Spec};

@@ -47,7 +47,9 @@ pub mod math;
 pub mod sim;
 
 // Model.
-pub use manipulator::{Manipulator, Matrix, PhysicalParameters, Vector};
+pub use manipulator::{
+    Axis, InertiaEntry, Manipulator, Matrix, ParamKind, PhysicalParameters, Vector,
+};
 pub use nalgebra;
 
 // Laws.

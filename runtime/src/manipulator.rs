@@ -13,6 +13,125 @@ pub type Vector<const N: usize> = SVector<f64, N>;
 /// An `R`×`C` matrix of reals.
 pub type Matrix<const R: usize, const C: usize> = SMatrix<f64, R, C>;
 
+/// A coordinate axis of a body frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Axis {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+}
+
+/// An entry of a symmetric 3×3 inertia tensor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum InertiaEntry {
+    /// I_xx.
+    Xx,
+    /// I_xy.
+    Xy,
+    /// I_yy.
+    Yy,
+    /// I_xz.
+    Xz,
+    /// I_yz.
+    Yz,
+    /// I_zz.
+    Zz,
+}
+
+impl InertiaEntry {
+    /// The six entries in the standard-parameter order Ixx, Ixy, Iyy, Ixz, Iyz, Izz.
+    pub const ALL: [InertiaEntry; 6] = [
+        InertiaEntry::Xx,
+        InertiaEntry::Xy,
+        InertiaEntry::Yy,
+        InertiaEntry::Xz,
+        InertiaEntry::Yz,
+        InertiaEntry::Zz,
+    ];
+
+    /// Whether this is a moment of inertia (a diagonal entry) rather than a product of inertia.
+    pub const fn is_diagonal(self) -> bool {
+        matches!(self, InertiaEntry::Xx | InertiaEntry::Yy | InertiaEntry::Zz)
+    }
+}
+
+/// What one entry of λ is physically, and so which physical constraint it implies.
+///
+/// `body` numbers the rigid bodies whose inertial parameters a spec can make uncertain: the
+/// URDF's links in the model's order (depth-first, siblings in file order), then the spec's
+/// payloads in file order. For a body of `standard_bodies = true` it is the link that carries
+/// the body's frame (the child of its joint). `joint` is the index of a moving joint in
+/// [`Manipulator::JOINT_NAMES`] (the index of its q).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ParamKind {
+    /// The mass m (kg) of a body. Positive; when the body's first moment and inertia about its
+    /// origin are in λ as well, the ten are constrained together by the pseudo-inertia J ⪰ 0.
+    Mass {
+        /// The body.
+        body: u16,
+    },
+    /// One component of the first moment m·c (kg·m) about the body's frame origin, in its frame
+    /// (a standard parameter). Constrained only through the pseudo-inertia of a complete body.
+    FirstMoment {
+        /// The body.
+        body: u16,
+        /// The component.
+        axis: Axis,
+    },
+    /// One entry of the inertia about the body's frame origin, in its frame (kg·m², a standard
+    /// parameter). Constrained only through the pseudo-inertia of a complete body.
+    Inertia {
+        /// The body.
+        body: u16,
+        /// The entry.
+        entry: InertiaEntry,
+    },
+    /// One coordinate of the centre of mass (m) in the link frame, as URDF writes it (`com.x`):
+    /// a position, not a moment, and of either sign. Free.
+    ComPosition {
+        /// The body.
+        body: u16,
+        /// The coordinate.
+        axis: Axis,
+    },
+    /// One entry of the inertia about the centre of mass (kg·m², URDF's `ixx` … `izz`). A
+    /// principal moment (diagonal entry) is positive; a product of inertia is free.
+    ComInertia {
+        /// The body.
+        body: u16,
+        /// The entry.
+        entry: InertiaEntry,
+    },
+    /// Viscous friction coefficient (N·m·s/rad or N·s/m) of a joint: non-negative.
+    Viscous {
+        /// The joint.
+        joint: u16,
+    },
+    /// Coulomb friction torque (N·m or N) of a joint: non-negative.
+    Coulomb {
+        /// The joint.
+        joint: u16,
+    },
+    /// Rotor inertia (kg·m² or kg) added to D's diagonal at a joint: positive.
+    Armature {
+        /// The joint.
+        joint: u16,
+    },
+    /// One coordinate (m) of a joint's or a payload's origin: a length of either sign. Free.
+    Origin {
+        /// The coordinate.
+        axis: Axis,
+    },
+    /// A symbol the spec declares by name (`[[symbol]]`) and binds to URDF fields: its
+    /// meaning is in the binds, so it is free.
+    Symbol,
+    /// A monomial of degree above one (m·cx, l2²) or of a symbol raised to a power: free.
+    Product,
+}
+
 /// Rigid-body dynamics of a manipulator, linear in a parameter vector λ ∈ R^P.
 pub trait Manipulator<const N: usize, const P: usize> {
     /// The robot's name (from its spec).
@@ -21,6 +140,9 @@ pub trait Manipulator<const N: usize, const P: usize> {
     const JOINT_NAMES: [&'static str; N];
     /// Names of the entries of λ (a monomial of the spec's physical symbols each).
     const PARAM_NAMES: [&'static str; P];
+    /// What each entry of λ is physically (the generator knows every monomial's factors); the
+    /// physical constraints of the robust modifications are read from these, never from names.
+    const PARAM_KINDS: [ParamKind; P];
     /// λ at the spec's nominal values.
     const NOMINAL: [f64; P];
 

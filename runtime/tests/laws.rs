@@ -9,7 +9,7 @@ use dynreg::control::robust::{DeadZone, Leakage, Modifications, ParameterBox, Sa
 use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig};
 use dynreg::control::{ContinuousController, SampledController};
 use dynreg::sim::{self, Plant, SimConfig};
-use dynreg::{Manipulator, Matrix, Vector};
+use dynreg::{Axis, InertiaEntry, Manipulator, Matrix, ParamKind, Vector};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 
 const G: f64 = 9.81;
@@ -22,6 +22,17 @@ impl Manipulator<1, 3> for Pendulum {
     const NAME: &'static str = "pendulum";
     const JOINT_NAMES: [&'static str; 1] = ["joint"];
     const PARAM_NAMES: [&'static str; 3] = ["link.j_pivot", "link.ml", "joint.viscous"];
+    const PARAM_KINDS: [ParamKind; 3] = [
+        ParamKind::Inertia {
+            body: 1,
+            entry: InertiaEntry::Zz,
+        },
+        ParamKind::FirstMoment {
+            body: 1,
+            axis: Axis::X,
+        },
+        ParamKind::Viscous { joint: 0 },
+    ];
     const NOMINAL: [f64; 3] = [1.0, 2.0, 0.5];
 
     fn inverse_dynamics(

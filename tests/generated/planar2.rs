@@ -517,6 +517,10 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
     const NAME: &'static str = "planar2";
     const JOINT_NAMES: [&'static str; 2usize] = ["joint1", "joint2"];
     const PARAM_NAMES: [&'static str; 2usize] = ["link2.izz", "link2.mass"];
+    const PARAM_KINDS: [::dynreg::ParamKind; 2usize] = {
+        use ::dynreg::{ParamKind::*, InertiaEntry::*};
+        [ComInertia { body: 2, entry: Zz }, Mass { body: 2 }]
+    };
     const NOMINAL: [f64; 2usize] = [3.0, 30.0];
     ///Cost: 19 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]

@@ -71,6 +71,7 @@ fn the_snapshot_computes_what_the_robots_crate_computes() {
         assert_eq!(Snapshot.tip_jacobian(&q), Built.tip_jacobian(&q));
     }
     assert_eq!(Snapshot::PARAM_NAMES, Built::PARAM_NAMES);
+    assert_eq!(Snapshot::PARAM_KINDS, Built::PARAM_KINDS);
 }
 
 /// Every spec the project ships or tests with.

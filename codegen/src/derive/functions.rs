@@ -8,6 +8,7 @@ use crate::expr::poly::monomial_value;
 use crate::expr::{Graph, Monomial, NodeId, OpCount, Poly, Var, monomial_name};
 use crate::model::Model;
 use crate::spec::{Error, Spec};
+use dynreg::ParamKind;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// One generated function: `rows`×`cols` outputs, column-major.
@@ -28,6 +29,8 @@ pub struct Derived {
     pub symbol_nominal: Vec<f64>,
     pub lambda: Vec<Monomial>,
     pub param_names: Vec<String>,
+    /// What each entry of λ is: its symbol's kind for a lone symbol, otherwise a product.
+    pub param_kinds: Vec<ParamKind>,
     pub nominal: Vec<f64>,
     pub gravity: [f64; 3],
     /// Whether the λ-evaluated functions run Newton–Euler on λ directly (otherwise they contract
@@ -75,6 +78,16 @@ fn sign(x: f64) -> f64 {
 impl Derived {
     pub fn function(&self, name: &str) -> Option<&Function> {
         self.functions.iter().find(|f| f.name == name)
+    }
+
+    /// Names of the entries of λ, as `PARAM_NAMES` lists them.
+    pub fn param_names(&self) -> &[String] {
+        &self.param_names
+    }
+
+    /// Kinds of the entries of λ, as `PARAM_KINDS` lists them.
+    pub fn param_kinds(&self) -> &[ParamKind] {
+        &self.param_kinds
     }
 
     pub fn n(&self) -> usize {
@@ -333,6 +346,13 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         .iter()
         .map(|m| monomial_name(m, &symbol_names))
         .collect();
+    let param_kinds: Vec<ParamKind> = lambda
+        .iter()
+        .map(|m| match m.as_slice() {
+            [(s, 1)] => spec.symbols[usize::from(*s)].kind,
+            _ => ParamKind::Product,
+        })
+        .collect();
     let nominal: Vec<f64> = lambda
         .iter()
         .map(|m| monomial_value(m, &nominal_symbols))
@@ -498,6 +518,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         symbol_nominal: nominal_symbols,
         lambda,
         param_names,
+        param_kinds,
         nominal,
         gravity: spec.gravity,
         direct,

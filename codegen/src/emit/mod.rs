@@ -12,6 +12,7 @@ mod print;
 
 use crate::derive::{Derived, Function};
 use crate::expr::{OpCount, Var};
+use dynreg::{Axis, InertiaEntry, ParamKind};
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
@@ -461,6 +462,61 @@ fn arg_prefix(arg: Arg) -> &'static str {
     }
 }
 
+/// `…` for a kind, every path spelled out (the file may be included
+/// anywhere).
+fn kind_tokens(kind: ParamKind) -> TokenStream {
+    let axis = |a: Axis| match a {
+        Axis::X => quote!(X),
+        Axis::Y => quote!(Y),
+        Axis::Z => quote!(Z),
+    };
+    let entry = |e: InertiaEntry| {
+        let ident = format_ident!("{}", format!("{e:?}"));
+        quote!(#ident)
+    };
+    let index = Literal::u16_unsuffixed;
+    match kind {
+        ParamKind::Mass { body } => {
+            let b = index(body);
+            quote!(Mass { body: #b })
+        }
+        ParamKind::FirstMoment { body, axis: a } => {
+            let (b, a) = (index(body), axis(a));
+            quote!(FirstMoment { body: #b, axis: #a })
+        }
+        ParamKind::Inertia { body, entry: e } => {
+            let (b, e) = (index(body), entry(e));
+            quote!(Inertia { body: #b, entry: #e })
+        }
+        ParamKind::ComPosition { body, axis: a } => {
+            let (b, a) = (index(body), axis(a));
+            quote!(ComPosition { body: #b, axis: #a })
+        }
+        ParamKind::ComInertia { body, entry: e } => {
+            let (b, e) = (index(body), entry(e));
+            quote!(ComInertia { body: #b, entry: #e })
+        }
+        ParamKind::Viscous { joint } => {
+            let j = index(joint);
+            quote!(Viscous { joint: #j })
+        }
+        ParamKind::Coulomb { joint } => {
+            let j = index(joint);
+            quote!(Coulomb { joint: #j })
+        }
+        ParamKind::Armature { joint } => {
+            let j = index(joint);
+            quote!(Armature { joint: #j })
+        }
+        ParamKind::Origin { axis: a } => {
+            let a = axis(a);
+            quote!(Origin { axis: #a })
+        }
+        ParamKind::Symbol => quote!(Symbol),
+        ParamKind::Product => quote!(Product),
+    }
+}
+
 fn f64_literal(v: f64) -> TokenStream {
     let text = print::float(v);
     text.parse().unwrap_or_else(|_| quote!(0.0))
@@ -517,6 +573,25 @@ pub fn emit_with(
     let name_lit = Literal::string(spec_name);
     let joint_lits: Vec<Literal> = d.joint_names.iter().map(|x| Literal::string(x)).collect();
     let param_lits: Vec<Literal> = d.param_names.iter().map(|x| Literal::string(x)).collect();
+    let param_kinds: Vec<TokenStream> = d.param_kinds.iter().map(|&k| kind_tokens(k)).collect();
+    // Only the enums whose variants appear: an unused glob import would warn.
+    let mut kind_scopes = vec![quote!(ParamKind::*)];
+    if d.param_kinds.iter().any(|k| {
+        matches!(
+            k,
+            ParamKind::FirstMoment { .. }
+                | ParamKind::ComPosition { .. }
+                | ParamKind::Origin { .. }
+        )
+    }) {
+        kind_scopes.push(quote!(Axis::*));
+    }
+    if d.param_kinds
+        .iter()
+        .any(|k| matches!(k, ParamKind::Inertia { .. } | ParamKind::ComInertia { .. }))
+    {
+        kind_scopes.push(quote!(InertiaEntry::*));
+    }
     let symbol_lits: Vec<Literal> = d.symbol_names.iter().map(|x| Literal::string(x)).collect();
     let nominal: Vec<TokenStream> = d.nominal.iter().map(|&v| f64_literal(v)).collect();
     let symbol_nominal: Vec<TokenStream> =
@@ -576,6 +651,10 @@ pub fn emit_with(
             const NAME: &'static str = #name_lit;
             const JOINT_NAMES: [&'static str; #n] = [#(#joint_lits),*];
             const PARAM_NAMES: [&'static str; #p] = [#(#param_lits),*];
+            const PARAM_KINDS: [::dynreg::ParamKind; #p] = {
+                use ::dynreg::{#(#kind_scopes),*};
+                [#(#param_kinds),*]
+            };
             const NOMINAL: [f64; #p] = [#(#nominal),*];
             #(#trait_fns)*
         }

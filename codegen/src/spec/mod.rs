@@ -28,6 +28,7 @@ pub use rotation::{Angle, rpy_poly};
 
 use crate::expr::NumPoly;
 use crate::model::{JointKind, Model};
+use dynreg::{Axis, InertiaEntry, ParamKind};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -110,7 +111,7 @@ struct JointEntry {
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct InertiaEntry {
+struct PayloadInertia {
     ixx: f64,
     #[serde(default)]
     ixy: f64,
@@ -134,7 +135,7 @@ struct PayloadEntry {
     mass: f64,
     #[serde(default)]
     com: [f64; 3],
-    inertia: Option<InertiaEntry>,
+    inertia: Option<PayloadInertia>,
     #[serde(default)]
     uncertain: Vec<String>,
 }
@@ -172,6 +173,8 @@ enum BoundValue {
 pub struct Symbol {
     pub name: String,
     pub nominal: f64,
+    /// What the symbol is physically (the kind of λ entry it is alone).
+    pub kind: ParamKind,
     /// A standard inertial parameter: always kept as an entry of λ, even when it cannot influence
     /// the torques (so a standard body contributes exactly 10 entries).
     pub standard: bool,
@@ -299,7 +302,13 @@ impl Resolver<'_> {
         Error::new(format!("{}: {what}", self.shown))
     }
 
-    fn declare(&mut self, name: String, nominal: f64, standard: bool) -> Result<NumPoly, Error> {
+    fn declare(
+        &mut self,
+        name: String,
+        nominal: f64,
+        kind: ParamKind,
+        standard: bool,
+    ) -> Result<NumPoly, Error> {
         if self.symbols.iter().any(|s| s.name == name) {
             return Err(self.err(format!("symbol {name:?} is declared twice")));
         }
@@ -307,9 +316,19 @@ impl Resolver<'_> {
         self.symbols.push(Symbol {
             name,
             nominal,
+            kind,
             standard,
         });
         Ok(NumPoly::symbol(index))
+    }
+
+    /// A body or joint index as the generated `PARAM_KINDS` hold it.
+    fn index16(&self, index: usize, what: &str) -> Result<u16, Error> {
+        u16::try_from(index).map_err(|_| {
+            self.err(format!(
+                "{what} number {index} is beyond the 65536 a parameter kind can name"
+            ))
+        })
     }
 
     fn link_index(&self, name: &str, context: &str) -> Result<usize, Error> {
@@ -374,6 +393,41 @@ fn inertial_slot<'a>(inertial: &'a mut InertialPoly, field: &str) -> Option<&'a 
         "iyz" => Some(&mut inertial.inertia[4]),
         "izz" => Some(&mut inertial.inertia[5]),
         _ => None,
+    }
+}
+
+const AXES: [Axis; 3] = [Axis::X, Axis::Y, Axis::Z];
+
+/// The kind of standard parameter `k` (in [`STANDARD_FIELDS`] order) of a body.
+fn standard_kind(body: u16, k: usize) -> ParamKind {
+    match k {
+        0 => ParamKind::Mass { body },
+        1..=3 => ParamKind::FirstMoment {
+            body,
+            axis: AXES[k - 1],
+        },
+        _ => ParamKind::Inertia {
+            body,
+            entry: InertiaEntry::ALL[(k - 4).min(5)],
+        },
+    }
+}
+
+/// The kind of a URDF inertial field (one of [`INERTIAL_FIELDS`]) of a body.
+fn inertial_kind(body: u16, field: &str) -> ParamKind {
+    let com = |axis| ParamKind::ComPosition { body, axis };
+    let inertia = |entry| ParamKind::ComInertia { body, entry };
+    match field {
+        "mass" => ParamKind::Mass { body },
+        "com.x" => com(Axis::X),
+        "com.y" => com(Axis::Y),
+        "com.z" => com(Axis::Z),
+        "ixx" => inertia(InertiaEntry::Xx),
+        "ixy" => inertia(InertiaEntry::Xy),
+        "ixz" => inertia(InertiaEntry::Xz),
+        "iyy" => inertia(InertiaEntry::Yy),
+        "iyz" => inertia(InertiaEntry::Yz),
+        _ => inertia(InertiaEntry::Zz),
     }
 }
 
@@ -539,9 +593,15 @@ fn resolve(
                 return Err(r.err(format!("{context}: `standard = true` already makes every inertial value uncertain; remove `uncertain`")));
             }
             let nominal = standard_of_inertial(model.links[li].inertial.as_ref());
+            let body = r.index16(li, "link")?;
             let mut params = Vec::new();
             for (k, field) in STANDARD_FIELDS.iter().enumerate() {
-                params.push(r.declare(format!("{}.{field}", entry.name), nominal[k], true)?);
+                params.push(r.declare(
+                    format!("{}.{field}", entry.name),
+                    nominal[k],
+                    standard_kind(body, k),
+                    true,
+                )?);
             }
             links[li] = LinkInertia::Standard(Box::new(
                 params.try_into().unwrap_or_else(|_| unreachable!()),
@@ -567,7 +627,8 @@ fn resolve(
                 return Err(r.err(format!("{context}: field {field:?} listed twice")));
             }
             claimed.push((format!("link {}", entry.name), field.clone()));
-            let symbol = r.declare(format!("{}.{field}", entry.name), nominal, false)?;
+            let kind = inertial_kind(r.index16(li, "link")?, field);
+            let symbol = r.declare(format!("{}.{field}", entry.name), nominal, kind, false)?;
             if let Some(slot) = inertial_slot(&mut inertial, field) {
                 *slot = symbol;
             }
@@ -580,11 +641,13 @@ fn resolve(
         for (dof, &ji) in model.dofs.iter().enumerate() {
             let head = model.joints[ji].child;
             let head_name = model.links[head].name.clone();
+            let body = r.index16(head, "link")?;
             let mut params = Vec::new();
             for (k, field) in STANDARD_FIELDS.iter().enumerate() {
                 params.push(r.declare(
                     format!("{head_name}.{field}"),
                     nominal_bodies[dof][k],
+                    standard_kind(body, k),
                     true,
                 )?);
             }
@@ -639,7 +702,14 @@ fn resolve(
                 return Err(r.err(format!("{context}: field {field:?} listed twice")));
             }
             claimed.push((format!("payload {}", entry.name), field.clone()));
-            let symbol = r.declare(format!("{}.{field}", entry.name), nominal, false)?;
+            let kind = match origin {
+                Some(k) => ParamKind::Origin { axis: AXES[k] },
+                None => inertial_kind(
+                    r.index16(model.links.len() + payloads.len(), "body")?,
+                    field,
+                ),
+            };
+            let symbol = r.declare(format!("{}.{field}", entry.name), nominal, kind, false)?;
             if let Some(k) = origin {
                 xyz[k] = symbol;
             } else if let Some(slot) = inertial_slot(&mut inertial, field) {
@@ -709,7 +779,18 @@ fn resolve(
                 return Err(r.err(format!("{context}: field {field:?} listed twice")));
             }
             claimed.push((format!("joint {}", entry.name), field.clone()));
-            let symbol = r.declare(format!("{}.{field}", entry.name), nominal, false)?;
+            let joint = model.joints[ji]
+                .dof
+                .map_or(Ok(0), |d| r.index16(d, "joint"));
+            let kind = match field.as_str() {
+                "viscous" => ParamKind::Viscous { joint: joint? },
+                "coulomb" => ParamKind::Coulomb { joint: joint? },
+                "armature" => ParamKind::Armature { joint: joint? },
+                "origin.x" => ParamKind::Origin { axis: Axis::X },
+                "origin.y" => ParamKind::Origin { axis: Axis::Y },
+                _ => ParamKind::Origin { axis: Axis::Z },
+            };
+            let symbol = r.declare(format!("{}.{field}", entry.name), nominal, kind, false)?;
             let jv = &mut joints[ji];
             match field.as_str() {
                 "viscous" => jv.viscous = symbol,
@@ -730,7 +811,7 @@ fn resolve(
                 entry.name
             )));
         }
-        r.declare(entry.name.clone(), entry.nominal, false)?;
+        r.declare(entry.name.clone(), entry.nominal, ParamKind::Symbol, false)?;
     }
 
     let mut used = vec![false; r.symbols.len()];

@@ -35,14 +35,14 @@
 //! step is shortened along the segment from the previous, feasible λ̂ by bisection. The previous
 //! λ̂ is returned unchanged if it was itself infeasible and no feasible point was found.
 //!
-//! Parameter roles are read from the model's `PARAM_NAMES` ([`PhysicalSet::from_names`]):
-//! `body.m, body.mcx, body.mcy, body.mcz, body.Ixx, body.Ixy, body.Iyy, body.Ixz, body.Iyz,
-//! body.Izz` (standard parameters about the body origin), `body.mass`, `body.ixx|iyy|izz` (about
-//! the COM), `joint.viscous|coulomb|armature`. Other names (e.g. a symbol monomial `l2^2`) are
-//! unconstrained.
+//! Parameter roles are read from the model's `PARAM_KINDS` ([`PhysicalSet::from_kinds`]): the
+//! ten standard parameters of a body (mass, first moment and inertia about its origin) together,
+//! a mass, a principal moment about the COM or an armature alone, a friction coefficient. Every
+//! other entry (a COM coordinate, a product of inertia about the COM, a user symbol, a monomial
+//! such as m·cx or `l2^2`) is unconstrained.
 
 use crate::linalg::{jacobi_eigen, min_eigen};
-use crate::manipulator::{Manipulator, Matrix, Vector};
+use crate::manipulator::{Axis, InertiaEntry, Manipulator, Matrix, ParamKind, Vector};
 
 /// Why a [`Modifications`] was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -121,10 +121,6 @@ pub enum ParameterRole {
     StandardMember,
 }
 
-const STANDARD_FIELDS: [&str; 10] = [
-    "m", "mcx", "mcy", "mcz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz",
-];
-
 /// The physically consistent set: which entries are masses, inertias, friction, standard bodies.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PhysicalSet<const P: usize> {
@@ -134,21 +130,30 @@ pub struct PhysicalSet<const P: usize> {
 }
 
 impl<const P: usize> PhysicalSet<P> {
-    /// Roles from the model's parameter names (see the module docs) with margin `margin` (≥ 0).
-    pub fn from_names(names: &[&str; P], margin: f64) -> Self {
+    /// Roles from the model's parameter kinds ([`Manipulator::PARAM_KINDS`]) with margin
+    /// `margin` (≥ 0): a body whose mass, three first moments and six inertias about its origin
+    /// are all in λ is a standard body (pseudo-inertia); other masses, principal moments about
+    /// the COM and armatures are positive; friction is non-negative; everything else is free.
+    pub fn from_kinds(kinds: &[ParamKind; P], margin: f64) -> Self {
         let mut roles = [ParameterRole::Free; P];
-        for (i, name) in names.iter().enumerate() {
-            let Some((body, field)) = name.rsplit_once('.') else {
-                continue;
-            };
-            roles[i] = match field {
-                "mass" | "ixx" | "iyy" | "izz" | "armature" => ParameterRole::Positive,
-                "viscous" | "coulomb" => ParameterRole::NonNegative,
-                "m" => match standard_members(names, body) {
+        for (i, kind) in kinds.iter().enumerate() {
+            roles[i] = match *kind {
+                ParamKind::Mass { body } => match standard_members(kinds, i, body) {
                     Some(members) => ParameterRole::StandardBody { members },
                     None => ParameterRole::Positive,
                 },
-                _ => ParameterRole::Free,
+                ParamKind::ComInertia { entry, .. } if entry.is_diagonal() => {
+                    ParameterRole::Positive
+                }
+                ParamKind::Armature { .. } => ParameterRole::Positive,
+                ParamKind::Viscous { .. } | ParamKind::Coulomb { .. } => ParameterRole::NonNegative,
+                ParamKind::FirstMoment { .. }
+                | ParamKind::Inertia { .. }
+                | ParamKind::ComPosition { .. }
+                | ParamKind::ComInertia { .. }
+                | ParamKind::Origin { .. }
+                | ParamKind::Symbol
+                | ParamKind::Product => ParameterRole::Free,
             };
         }
         for i in 0..P {
@@ -225,14 +230,24 @@ impl<const P: usize> PhysicalSet<P> {
     }
 }
 
-fn standard_members<const P: usize>(names: &[&str; P], body: &str) -> Option<[u16; 10]> {
-    let mut members = [0u16; 10];
-    for (k, field) in STANDARD_FIELDS.iter().enumerate() {
-        let index = names.iter().position(|n| {
-            n.rsplit_once('.')
-                .is_some_and(|(b, f)| b == body && f == *field)
-        })?;
-        members[k] = u16::try_from(index).ok()?;
+/// Indices in λ of body `body`'s ten standard parameters (its mass at `mass`), if all are there.
+fn standard_members<const P: usize>(
+    kinds: &[ParamKind; P],
+    mass: usize,
+    body: u16,
+) -> Option<[u16; 10]> {
+    let find = |want: ParamKind| {
+        kinds
+            .iter()
+            .position(|k| *k == want)
+            .and_then(|i| u16::try_from(i).ok())
+    };
+    let mut members = [u16::try_from(mass).ok()?; 10];
+    for (k, axis) in [Axis::X, Axis::Y, Axis::Z].into_iter().enumerate() {
+        members[1 + k] = find(ParamKind::FirstMoment { body, axis })?;
+    }
+    for (k, entry) in InertiaEntry::ALL.into_iter().enumerate() {
+        members[4 + k] = find(ParamKind::Inertia { body, entry })?;
     }
     Some(members)
 }
@@ -442,7 +457,7 @@ impl<const N: usize, const P: usize> Modifications<N, P> {
         }
     }
 
-    /// Projection onto the physical set of model `M` (roles from `M::PARAM_NAMES`), whose
+    /// Projection onto the physical set of model `M` (roles from `M::PARAM_KINDS`), whose
     /// masses, COM inertias and armatures stay ≥ `physical_margin` and whose pseudo-inertias stay
     /// ⪰ `physical_margin`·I ([`PhysicalSet::margin`], kg and kg·m²), and onto
     /// {λ : λ_min(D(q; λ)) ≥ `mass_matrix_margin`} at the measured q
@@ -453,7 +468,7 @@ impl<const N: usize, const P: usize> Modifications<N, P> {
         mass_matrix_margin: f64,
     ) -> Self {
         Self {
-            physical: Some(PhysicalSet::from_names(&M::PARAM_NAMES, physical_margin)),
+            physical: Some(PhysicalSet::from_kinds(&M::PARAM_KINDS, physical_margin)),
             mass_matrix_margin: Some(mass_matrix_margin),
             ..Self::none()
         }
@@ -747,37 +762,73 @@ mod tests {
     }
 
     #[test]
-    fn roles_from_names() {
-        let names = [
-            "b.m",
-            "b.mcx",
-            "b.mcy",
-            "b.mcz",
-            "b.Ixx",
-            "b.Ixy",
-            "b.Iyy",
-            "b.Ixz",
-            "b.Iyz",
-            "b.Izz",
-            "c.mass",
-            "j1.viscous",
-            "l2^2",
-            "d.m",
-        ];
-        let set = PhysicalSet::from_names(&names, 1e-6);
+    fn roles_from_kinds() {
+        let body = 3;
+        let mut kinds = [ParamKind::Symbol; 17];
+        kinds[0] = ParamKind::Mass { body };
+        for (k, axis) in [Axis::X, Axis::Y, Axis::Z].into_iter().enumerate() {
+            kinds[1 + k] = ParamKind::FirstMoment { body, axis };
+        }
+        // The inertias in another order than the standard one: found by kind, not position.
+        for (k, entry) in InertiaEntry::ALL.into_iter().rev().enumerate() {
+            kinds[4 + k] = ParamKind::Inertia { body, entry };
+        }
+        kinds[10] = ParamKind::Mass { body: 5 };
+        kinds[11] = ParamKind::Viscous { joint: 0 };
+        kinds[12] = ParamKind::Product;
+        // A lone standard mass (its body has no first moment in λ) is still a mass.
+        kinds[13] = ParamKind::Mass { body: 7 };
+        kinds[14] = ParamKind::ComInertia {
+            body: 5,
+            entry: InertiaEntry::Yy,
+        };
+        kinds[15] = ParamKind::ComInertia {
+            body: 5,
+            entry: InertiaEntry::Xz,
+        };
+        kinds[16] = ParamKind::Armature { joint: 1 };
+        let set = PhysicalSet::from_kinds(&kinds, 1e-6);
         let r = set.roles();
         assert_eq!(
             r[0],
             ParameterRole::StandardBody {
-                members: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+                members: [0, 1, 2, 3, 9, 8, 7, 6, 5, 4]
             }
         );
         assert_eq!(r[5], ParameterRole::StandardMember);
         assert_eq!(r[10], ParameterRole::Positive);
         assert_eq!(r[11], ParameterRole::NonNegative);
         assert_eq!(r[12], ParameterRole::Free);
-        // A lone standard mass is still a mass.
         assert_eq!(r[13], ParameterRole::Positive);
+        assert_eq!(r[14], ParameterRole::Positive);
+        assert_eq!(r[15], ParameterRole::Free);
+        assert_eq!(r[16], ParameterRole::Positive);
+    }
+
+    /// A link with `uncertain = ["com.x", "mass"]` gives λ = [cx, m·cx, m]: m·cx is a first
+    /// moment of either sign, so only m is constrained (a negative offset stays feasible).
+    #[test]
+    fn a_product_with_a_mass_is_free() {
+        let body = 2;
+        let kinds = [
+            ParamKind::ComPosition {
+                body,
+                axis: Axis::X,
+            },
+            ParamKind::Product,
+            ParamKind::Mass { body },
+        ];
+        let set = PhysicalSet::from_kinds(&kinds, 1e-6);
+        assert_eq!(
+            set.roles(),
+            &[
+                ParameterRole::Free,
+                ParameterRole::Free,
+                ParameterRole::Positive
+            ]
+        );
+        // m = 2 kg with its COM 0.1 m behind the link origin.
+        assert!(set.contains(&Vector::<3>::new(-0.1, -0.2, 2.0)));
     }
 
     #[test]

@@ -8,7 +8,7 @@
 //! Lagrangian, independently of the code generator, so it serves as a reference in tests.
 
 use dynreg::nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use dynreg::{Manipulator, Matrix, Vector};
+use dynreg::{Axis, InertiaEntry, Manipulator, Matrix, ParamKind, Vector};
 
 /// Link 1 length (m).
 pub const L1: f64 = 0.5;
@@ -153,6 +153,13 @@ impl Manipulator<2, 2> for Planar2 {
     const NAME: &'static str = "planar2";
     const JOINT_NAMES: [&'static str; 2] = ["joint1", "joint2"];
     const PARAM_NAMES: [&'static str; 2] = ["link2.izz", "link2.mass"];
+    const PARAM_KINDS: [ParamKind; 2] = [
+        ParamKind::ComInertia {
+            body: 2,
+            entry: InertiaEntry::Zz,
+        },
+        ParamKind::Mass { body: 2 },
+    ];
     const NOMINAL: [f64; 2] = [3.0, 30.0];
 
     fn inverse_dynamics(
@@ -277,6 +284,17 @@ impl Manipulator<2, 3> for Planar2Standard {
     const NAME: &'static str = "planar2_standard";
     const JOINT_NAMES: [&'static str; 2] = ["joint1", "joint2"];
     const PARAM_NAMES: [&'static str; 3] = ["link2.m", "link2.m_cx", "link2.izz_joint"];
+    const PARAM_KINDS: [ParamKind; 3] = [
+        ParamKind::Mass { body: 2 },
+        ParamKind::FirstMoment {
+            body: 2,
+            axis: Axis::X,
+        },
+        ParamKind::Inertia {
+            body: 2,
+            entry: InertiaEntry::Zz,
+        },
+    ];
     const NOMINAL: [f64; 3] = [30.0, 7.5, 4.875];
 
     fn inverse_dynamics(
