@@ -1,14 +1,14 @@
 //! The library entry points: [`generate_to_string`] and the build-script [`Builder`].
 
 use crate::derive::derive;
-use crate::emit::{Provenance, emit, fnv1a};
+use crate::emit::{EmitOptions, Provenance, emit, fnv1a};
 pub use crate::spec::Error;
 use crate::spec::Spec;
 use std::path::{Path, PathBuf};
 
 /// Generates the Rust model of one spec (`robot.toml`) as source text.
 pub fn generate_to_string(spec_path: impl AsRef<Path>) -> Result<String, Error> {
-    Ok(generate_one(spec_path.as_ref())?.source)
+    Ok(generate_one(spec_path.as_ref(), EmitOptions::default())?.source)
 }
 
 /// One generated model.
@@ -16,9 +16,13 @@ pub fn generate_to_string(spec_path: impl AsRef<Path>) -> Result<String, Error> 
 pub struct Generated {
     /// Module name (also the file stem).
     pub name: String,
+    /// Name of the generated unit struct.
     pub type_name: String,
+    /// Number of degrees of freedom N.
     pub dof: usize,
+    /// Number of entries P of λ.
     pub params: usize,
+    /// Number of physical symbols S.
     pub symbols: usize,
     /// The spec file as given.
     pub spec: PathBuf,
@@ -26,10 +30,11 @@ pub struct Generated {
     pub urdf: PathBuf,
     /// Every file the output depends on (the spec and its URDF): what a build script must watch.
     pub inputs: Vec<PathBuf>,
+    /// The generated Rust source.
     pub source: String,
 }
 
-fn generate_one(spec_path: &Path) -> Result<Generated, Error> {
+fn generate_one(spec_path: &Path, options: EmitOptions) -> Result<Generated, Error> {
     let (spec, model) = Spec::load(spec_path)?;
     let read = |p: &Path| {
         std::fs::read(p).map_err(|e| Error::new(format!("{}: cannot read: {e}", p.display())))
@@ -42,7 +47,7 @@ fn generate_one(spec_path: &Path) -> Result<Generated, Error> {
         urdf: spec.urdf_as_written.clone(),
         content_hash: fnv1a(&[&spec_bytes, &urdf_bytes]),
     };
-    let source = emit(&derived, &spec.name, &spec.type_name, &provenance)
+    let source = emit(&derived, &spec.name, &spec.type_name, &provenance, options)
         .map_err(|e| Error::new(format!("{}: {e}", spec_path.display())))?;
     Ok(Generated {
         name: spec.name.clone(),
@@ -114,16 +119,57 @@ pub fn write_atomically(path: &Path, contents: &str) -> Result<(), Error> {
 ///
 /// Writes `NAME.rs` per spec into `OUT_DIR` (or [`Builder::out_dir`]) and prints
 /// `cargo:rerun-if-changed` for every spec and URDF.
-#[derive(Clone, Debug, Default)]
+///
+/// | option | default |
+/// |---|---|
+/// | [`spec`](Builder::spec), [`specs`](Builder::specs): the `robot.toml` files | none |
+/// | [`out_dir`](Builder::out_dir): where the files go | `OUT_DIR` |
+/// | [`f32`](Builder::f32): also emit every function in single precision (`NAME_f32`) | on |
+/// | [`include_file`](Builder::include_file): also write an index of the modules and `for_each_robot!` | off |
+/// | [`quiet`](Builder::quiet): no `cargo:` directives | off |
+#[derive(Clone, Debug)]
 pub struct Builder {
     specs: Vec<PathBuf>,
     out_dir: Option<PathBuf>,
     quiet: bool,
+    f32: bool,
+    include_file: Option<PathBuf>,
+}
+
+impl Default for Builder {
+    fn default() -> Self {
+        Self {
+            specs: Vec::new(),
+            out_dir: None,
+            quiet: false,
+            f32: true,
+            include_file: None,
+        }
+    }
 }
 
 impl Builder {
+    /// A builder with no spec and the defaults above.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Whether to emit every function in single precision too, as inherent `NAME_f32` functions
+    /// (for targets without a fast f64 unit). On by default: it adds about half again to the
+    /// file and its compile time, and unused functions cost nothing at run time.
+    pub fn f32(mut self, on: bool) -> Self {
+        self.f32 = on;
+        self
+    }
+
+    /// Also writes `file` (relative to the output folder) holding one module per generated
+    /// model, `pub mod NAME { include!("NAME.rs"); }` in the order the specs were added, and
+    /// the macro `for_each_robot!`: `for_each_robot!(callback)` calls
+    /// `callback!(NAME, Type, N, P);` once per model. A crate includes it once:
+    /// `include!(concat!(env!("OUT_DIR"), "/robots.rs"));`.
+    pub fn include_file(mut self, file: impl AsRef<Path>) -> Self {
+        self.include_file = Some(file.as_ref().to_path_buf());
+        self
     }
 
     /// Adds a spec file (`robot.toml`).
@@ -164,7 +210,7 @@ impl Builder {
             if !self.quiet {
                 println!("cargo:rerun-if-changed={}", spec.display());
             }
-            let generated = generate_one(spec)?;
+            let generated = generate_one(spec, EmitOptions { f32: self.f32 })?;
             if !self.quiet {
                 for input in generated.inputs.iter().skip(1) {
                     println!("cargo:rerun-if-changed={}", input.display());
@@ -183,6 +229,40 @@ impl Builder {
             )?;
             written.push(generated);
         }
+        if let Some(file) = &self.include_file {
+            write_atomically(&out_dir.join(file), &include_file(&written))?;
+        }
         Ok(written)
     }
+}
+
+/// The index of [`Builder::include_file`]: a module per model and `for_each_robot!`.
+fn include_file(models: &[Generated]) -> String {
+    let mut out = String::from("// @generated by dynreg-codegen: the generated models.\n\n");
+    for model in models {
+        // Module and type names are identifiers (checked by the spec), so they print as is.
+        out.push_str(&format!(
+            "#[doc = {:?}]\npub mod {} {{\n    include!({:?});\n}}\n\n",
+            format!(
+                "Generated from `{}`: {} joints, {} parameters.",
+                spec_display_name(&model.spec),
+                model.dof,
+                model.params
+            ),
+            model.name,
+            format!("{}.rs", model.name),
+        ));
+    }
+    out.push_str(
+        "/// Calls `$callback!(module, Type, N, P);` once per generated model, in the order they \
+         were generated.\n#[macro_export]\nmacro_rules! for_each_robot {\n    ($callback:ident) => {\n",
+    );
+    for model in models {
+        out.push_str(&format!(
+            "        $callback!({}, {}, {}, {});\n",
+            model.name, model.type_name, model.dof, model.params
+        ));
+    }
+    out.push_str("    };\n}\n");
+    out
 }

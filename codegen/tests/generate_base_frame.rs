@@ -3,8 +3,8 @@
 //! base frame, must equal the world-frame oracle rotated into the base.
 
 use dynreg_codegen::Spec;
-use dynreg_codegen::derive::{Inputs, derive};
 use dynreg_codegen::numeric::Robot;
+use dynreg_codegen::{FunctionId, Inputs, derive};
 use nalgebra::{DMatrix, Vector3};
 use std::path::Path;
 
@@ -95,15 +95,19 @@ fn functions_are_in_the_base_frame() {
             lambda: &lambda,
             ..Default::default()
         };
-        let eval = |name: &str| derived.eval(name, &inputs).expect(name);
+        let eval = |id: FunctionId| {
+            derived
+                .eval(id, &inputs)
+                .expect("every function is derived")
+        };
         close(
             "gravity",
-            &eval("gravity"),
+            &eval(FunctionId::Gravity),
             oracle.gravity_torque(&q).as_slice(),
         );
         close(
             "inverse_dynamics",
-            &eval("inverse_dynamics"),
+            &eval(FunctionId::InverseDynamics),
             oracle.inverse_dynamics(&q, &qd, &u).as_slice(),
         );
         let pose = base.inverse() * oracle.frame_pose(&q, "tool").expect("tool");
@@ -114,7 +118,7 @@ fn functions_are_in_the_base_frame() {
             .as_slice()
             .to_vec();
         want.extend(pose.translation.vector.iter());
-        close("tip_pose", &eval("tip_pose"), &want);
+        close("tip_pose", &eval(FunctionId::TipPose), &want);
         let j = oracle.frame_jacobian(&q, "tool").expect("tool");
         let mut jb = DMatrix::<f64>::zeros(6, 2);
         for c in 0..2 {
@@ -123,14 +127,18 @@ fn functions_are_in_the_base_frame() {
             jb.fixed_view_mut::<3, 1>(0, c).copy_from(&lin);
             jb.fixed_view_mut::<3, 1>(3, c).copy_from(&ang);
         }
-        close("tip_jacobian", &eval("tip_jacobian"), jb.as_slice());
+        close(
+            "tip_jacobian",
+            &eval(FunctionId::TipJacobian),
+            jb.as_slice(),
+        );
     }
     // The world-frame answer is different: the test would notice a base frame ignored.
     let q = [0.4, -1.1];
     let world_pose = oracle.frame_pose(&q, "tool").expect("tool");
     let generated = derived
         .eval(
-            "tip_pose",
+            FunctionId::TipPose,
             &Inputs {
                 q: &q,
                 qd: &[0.0; 2],

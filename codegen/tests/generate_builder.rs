@@ -1,6 +1,6 @@
 //! The build-script entry point: `Builder` writes one file per spec into the output folder,
-//! reports every input it read (what it prints as `cargo:rerun-if-changed`), and rejects two
-//! specs that would write the same module.
+//! reports every input it read (what it prints as `cargo:rerun-if-changed`), rejects two
+//! specs that would write the same module, writes the index of `include_file` and honours `f32`.
 
 use dynreg_codegen::Builder;
 use std::path::{Path, PathBuf};
@@ -84,4 +84,67 @@ fn a_bad_spec_is_an_error_naming_it() {
         .expect_err("fails");
     assert!(error.to_string().contains("nowhere.urdf"), "{error}");
     assert!(!out.join("bad.rs").exists());
+}
+
+#[test]
+fn the_include_file_lists_every_model_and_the_macro() {
+    let out = scratch("index");
+    let planar2 = Path::new(ROBOTS).join("planar2/robot.toml");
+    let length = Path::new(ROBOTS).join("planar2_length/robot.toml");
+    Builder::new()
+        .specs([&planar2, &length])
+        .include_file("robots.rs")
+        .out_dir(&out)
+        .quiet()
+        .generate()
+        .expect("generates");
+    let index = std::fs::read_to_string(out.join("robots.rs")).expect("written");
+    for module in ["planar2", "planar2_length"] {
+        assert!(
+            index.contains(&format!(
+                "pub mod {module} {{\n    include!(\"{module}.rs\");\n}}"
+            )),
+            "{index}"
+        );
+    }
+    assert!(
+        index.contains("        $callback!(planar2, Planar2, 2, 2);\n        $callback!(planar2_length, Planar2Length, 2, 2);\n"),
+        "{index}"
+    );
+    assert!(index.contains("macro_rules! for_each_robot"), "{index}");
+    let again = scratch("index_again");
+    Builder::new()
+        .specs([&planar2, &length])
+        .include_file("robots.rs")
+        .out_dir(&again)
+        .quiet()
+        .generate()
+        .expect("generates");
+    assert_eq!(
+        std::fs::read_to_string(again.join("robots.rs")).expect("written"),
+        index,
+        "deterministic"
+    );
+}
+
+#[test]
+fn f32_can_be_switched_off() {
+    let planar2 = Path::new(ROBOTS).join("planar2/robot.toml");
+    let generate = |f32: bool| {
+        let out = scratch(&format!("f32_{f32}"));
+        let generated = Builder::new()
+            .spec(&planar2)
+            .f32(f32)
+            .out_dir(&out)
+            .quiet()
+            .generate()
+            .expect("generates");
+        generated[0].source.clone()
+    };
+    let (with, without) = (generate(true), generate(false));
+    assert!(with.contains("pub fn inverse_dynamics_f32("));
+    assert!(!without.contains("_f32("), "{without}");
+    // The f64 part is the same, so the file without the twins is a prefix of the one with them.
+    let trait_end = without.rfind("\n}\n").expect("a final item");
+    assert_eq!(with[..trait_end], without[..trait_end]);
 }

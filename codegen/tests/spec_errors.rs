@@ -3,9 +3,9 @@
 //! cosine, bound inertias and payload frames) give the model they describe.
 
 use dynreg_codegen::Spec;
-use dynreg_codegen::derive::{Inputs, derive};
 use dynreg_codegen::model::Model;
 use dynreg_codegen::numeric::{JointExtras, Robot};
+use dynreg_codegen::{FunctionId, Inputs, derive};
 use std::path::{Path, PathBuf};
 
 const PLANAR2_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/planar2/robot.urdf");
@@ -612,7 +612,7 @@ fn assert_derived_matches_oracle(spec: &Spec, model: &Model, values: &[f64]) {
     let derived = derive(model, spec).expect("derives");
     let lambda = derived
         .eval(
-            "lambda_from_symbols",
+            FunctionId::LambdaFromSymbols,
             &Inputs {
                 symbols: values,
                 ..Default::default()
@@ -643,7 +643,7 @@ fn assert_derived_matches_oracle(spec: &Spec, model: &Model, values: &[f64]) {
             ..Default::default()
         };
         let ours = derived
-            .eval("inverse_dynamics", &inputs)
+            .eval(FunctionId::InverseDynamics, &inputs)
             .expect("inverse_dynamics");
         let want = robot.inverse_dynamics(&q, &qd, &u);
         for i in 0..n {

@@ -3,4 +3,4 @@
 //! `robot.urdf` and `robot.toml`; `for_each_robot!` then lists it too.
 #![no_std]
 
-include!(concat!(env!("OUT_DIR"), "/robots_index.rs"));
+include!(concat!(env!("OUT_DIR"), "/robots.rs"));

@@ -380,6 +380,15 @@ pub fn cosf(x: f32) -> f32 {
     libm::cosf(x)
 }
 
+/// The matrix with these columns (a vector is one column): how generated functions return their
+/// outputs, column-major as nalgebra stores them, without a copy.
+#[inline(always)]
+pub const fn columns<T, const R: usize, const C: usize>(
+    columns: [[T; R]; C],
+) -> nalgebra::SMatrix<T, R, C> {
+    nalgebra::SMatrix::from_array_storage(nalgebra::ArrayStorage(columns))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

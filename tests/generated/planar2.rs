@@ -3,6 +3,7 @@
 // urdf: "robot.urdf" (relative to the spec)
 // content hash (FNV-1a 64 of spec and URDF): 9a8d9e3e04f4cb6f
 // N = 2 joints, P = 2 parameters, S = 2 symbols
+// lambda: l_0 = "link2.izz", l_1 = "link2.mass"
 // operations per call (multiplications / additions / negations / multiply-adds):
 //   inverse_dynamics           19 /     12 /     0 /     9
 //   mass_matrix                 4 /      5 /     0 /     3
@@ -22,7 +23,7 @@
 //   tip_jacobian_dot_qd        14 /      6 /     1 /     5
 //   lambda_from_symbols         0 /      0 /     0 /     0
 
-///The generated model of robot "planar2": 2 joints, 2 parameters λ (inverse dynamics by Newton–Euler on λ), 2 physical symbols.
+/// The generated model of robot "planar2": 2 joints, 2 parameters λ (inverse dynamics by Newton–Euler on λ), 2 physical symbols.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Planar2;
 #[allow(
@@ -34,37 +35,375 @@ pub struct Planar2;
 )]
 impl Planar2 {
     /// Number of degrees of freedom N.
-    pub const DOF: usize = 2usize;
+    pub const DOF: usize = 2;
     /// Number of parameters P (entries of λ).
-    pub const NUM_PARAMS: usize = 2usize;
+    pub const NUM_PARAMS: usize = 2;
     /// Number of physical symbols S.
-    pub const NUM_SYMBOLS: usize = 2usize;
+    pub const NUM_SYMBOLS: usize = 2;
     /// Gravity in the base frame (m/s²).
     pub const GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
-    ///Joint friction F(q̇; λ) = viscous·q̇ + coulomb·sign(q̇), sign(0) = 0 (part of `coriolis`).
+    /// Joint friction F(q̇; λ) = viscous·q̇ + coulomb·sign(q̇), sign(0) = 0 (part of `coriolis`).
     ///
-    ///Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn friction(
         &self,
-        _qd: &::dynreg::Vector<2usize>,
-        _lambda: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Vector<2usize> {
-        ::dynreg::Vector::<
-            2,
-        >::from_array_storage(::dynreg::nalgebra::ArrayStorage([[0.0, 0.0]]))
+        _qd: &::dynreg::Vector<2>,
+        _lambda: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Vector<2> {
+        ::dynreg::math::columns([[0.0, 0.0]])
     }
-    ///`inverse_dynamics` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+}
+#[allow(
+    clippy::approx_constant,
+    clippy::unreadable_literal,
+    clippy::too_many_lines,
+    clippy::many_single_char_names,
+    clippy::similar_names
+)]
+impl ::dynreg::Manipulator<2, 2> for Planar2 {
+    const NAME: &'static str = "planar2";
+    const JOINT_NAMES: [&'static str; 2] = ["joint1", "joint2"];
+    const PARAM_NAMES: [&'static str; 2] = ["link2.izz", "link2.mass"];
+    const PARAM_KINDS: [::dynreg::ParamKind; 2] = {
+        use ::dynreg::{ParamKind::*, InertiaEntry::*};
+        [ComInertia { body: 2, entry: Zz }, Mass { body: 2 }]
+    };
+    const NOMINAL: [f64; 2] = [3.0, 30.0];
+    /// Cost: 19 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn inverse_dynamics(
+        &self,
+        q: &::dynreg::Vector<2>,
+        qd: &::dynreg::Vector<2>,
+        qdd: &::dynreg::Vector<2>,
+        lambda: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Vector<2> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let [[u_0, u_1]] = qdd.data.0;
+        let [[l_0, l_1]] = lambda.data.0;
+        let t0 = mul_add(9.81, c_0, 0.5 * u_0);
+        let t1 = qd_0 + qd_1;
+        let t2 = u_0 + u_1;
+        let t3 = mul_add(
+            t2,
+            mul_add(0.0625, l_1, l_0),
+            0.25
+                * (mul_add(-s_1, mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0), c_1 * t0) * l_1),
+        );
+        ::dynreg::math::columns([
+            [
+                t3
+                    + mul_add(
+                        0.125,
+                        l_1 * mul_add(4.0, t0, mul_add(-t1, s_1 * t1, c_1 * t2)),
+                        mul_add(8.125, u_0, 122.625 * c_0),
+                    ),
+                t3,
+            ],
+        ])
+    }
+    /// Cost: 4 multiplications, 5 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn mass_matrix(
+        &self,
+        q: &::dynreg::Vector<2>,
+        lambda: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Matrix<2, 2> {
+        use ::dynreg::math::mul_add;
+        let [[_, q_1]] = q.data.0;
+        let (_, c_1) = ::dynreg::math::sincos(q_1);
+        let [[l_0, l_1]] = lambda.data.0;
+        let t0 = mul_add(0.0625, l_1, l_0);
+        let t1 = c_1 * l_1;
+        let t2 = mul_add(0.125, t1, t0);
+        ::dynreg::math::columns([[mul_add(0.25, l_1 + t1, 8.125 + t0), t2], [t2, t0]])
+    }
+    /// Cost: 7 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn coriolis(
+        &self,
+        q: &::dynreg::Vector<2>,
+        qd: &::dynreg::Vector<2>,
+        lambda: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Vector<2> {
+        use ::dynreg::math::mul_add;
+        let [[_, q_1]] = q.data.0;
+        let (s_1, _) = ::dynreg::math::sincos(q_1);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let [[_, l_1]] = lambda.data.0;
+        let t0 = qd_0 + qd_1;
+        let t1 = s_1 * l_1;
+        let t2 = qd_0 * qd_0 * t1;
+        ::dynreg::math::columns([[0.125 * mul_add(-(t0 * t0), t1, t2), 0.125 * t2]])
+    }
+    /// Cost: 6 multiplications, 2 additions, 1 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn coriolis_matrix(
+        &self,
+        q: &::dynreg::Vector<2>,
+        qd: &::dynreg::Vector<2>,
+        lambda: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Matrix<2, 2> {
+        let [[_, q_1]] = q.data.0;
+        let (s_1, _) = ::dynreg::math::sincos(q_1);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let [[_, l_1]] = lambda.data.0;
+        let t0 = s_1 * l_1;
+        let t1 = (qd_0 + qd_1) * t0;
+        let t2 = qd_0 * t0;
+        ::dynreg::math::columns([[0.125 * (t2 - t1), 0.125 * t2], [-(0.125 * t1), 0.0]])
+    }
+    /// Cost: 7 multiplications, 3 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn gravity(
+        &self,
+        q: &::dynreg::Vector<2>,
+        lambda: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Vector<2> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let [[_, l_1]] = lambda.data.0;
+        let t0 = c_0 * l_1;
+        let t1 = 2.4525 * mul_add(-(s_0 * s_1), l_1, c_1 * t0);
+        ::dynreg::math::columns([[mul_add(122.625, c_0, 4.905 * t0) + t1, t1]])
+    }
+    /// Cost: 6 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn regressor_mass(
+        &self,
+        q: &::dynreg::Vector<2>,
+        u: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Matrix<2, 2> {
+        use ::dynreg::math::mul_add;
+        let [[_, q_1]] = q.data.0;
+        let (_, c_1) = ::dynreg::math::sincos(q_1);
+        let [[u_0, u_1]] = u.data.0;
+        let t0 = u_0 + u_1;
+        let t1 = mul_add(0.0625, t0, 0.125 * (u_0 * c_1));
+        ::dynreg::math::columns([
+            [t0, t0],
+            [mul_add(0.125, c_1 * t0, mul_add(0.25, u_0, t1)), t1],
+        ])
+    }
+    /// Cost: 6 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn regressor_coriolis(
+        &self,
+        q: &::dynreg::Vector<2>,
+        qd: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Matrix<2, 2> {
+        use ::dynreg::math::mul_add;
+        let [[_, q_1]] = q.data.0;
+        let (s_1, _) = ::dynreg::math::sincos(q_1);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let t0 = qd_0 + qd_1;
+        let t1 = s_1 * (qd_0 * qd_0);
+        ::dynreg::math::columns([
+            [0.0, 0.0],
+            [0.125 * mul_add(-s_1, t0 * t0, t1), 0.125 * t1],
+        ])
+    }
+    /// Cost: 4 multiplications, 2 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn regressor_gravity(&self, q: &::dynreg::Vector<2>) -> ::dynreg::Matrix<2, 2> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let t0 = 2.4525 * mul_add(-s_0, s_1, c_0 * c_1);
+        ::dynreg::math::columns([[0.0, 0.0], [mul_add(4.905, c_0, t0), t0]])
+    }
+    /// Cost: 14 multiplications, 9 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn regressor(
+        &self,
+        q: &::dynreg::Vector<2>,
+        qd: &::dynreg::Vector<2>,
+        u: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Matrix<2, 2> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let [[u_0, u_1]] = u.data.0;
+        let t0 = mul_add(9.81, c_0, 0.5 * u_0);
+        let t1 = qd_0 + qd_1;
+        let t2 = u_0 + u_1;
+        let t3 = 0.25
+            * mul_add(
+                -s_1,
+                mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0),
+                mul_add(c_1, t0, 0.25 * t2),
+            );
+        ::dynreg::math::columns([
+            [t2, t2],
+            [t3 + mul_add(0.125, mul_add(-t1, s_1 * t1, c_1 * t2), 0.5 * t0), t3],
+        ])
+    }
+    /// Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn known(
+        &self,
+        q: &::dynreg::Vector<2>,
+        _qd: &::dynreg::Vector<2>,
+        u: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Vector<2> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, _]] = q.data.0;
+        let (_, c_0) = ::dynreg::math::sincos(q_0);
+        let [[u_0, _]] = u.data.0;
+        ::dynreg::math::columns([[mul_add(8.125, u_0, 122.625 * c_0), 0.0]])
+    }
+    /// Cost: 14 multiplications, 10 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn regressor_slotine_li(
+        &self,
+        q: &::dynreg::Vector<2>,
+        qd: &::dynreg::Vector<2>,
+        qd_r: &::dynreg::Vector<2>,
+        qdd_r: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Matrix<2, 2> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let [[qdr_0, qdr_1]] = qd_r.data.0;
+        let [[qddr_0, qddr_1]] = qdd_r.data.0;
+        let t0 = mul_add(9.81, c_0, 0.5 * qddr_0);
+        let t1 = qddr_0 + qddr_1;
+        let t2 = 0.25
+            * mul_add(
+                -s_1,
+                mul_add(-0.5, qd_0 * qdr_0, 9.81 * s_0),
+                mul_add(c_1, t0, 0.25 * t1),
+            );
+        ::dynreg::math::columns([
+            [t1, t1],
+            [
+                t2
+                    + mul_add(
+                        0.125,
+                        mul_add(-(qdr_0 + qdr_1), s_1 * (qd_0 + qd_1), c_1 * t1),
+                        0.5 * t0,
+                    ),
+                t2,
+            ],
+        ])
+    }
+    /// Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn known_slotine_li(
+        &self,
+        q: &::dynreg::Vector<2>,
+        _qd: &::dynreg::Vector<2>,
+        _qd_r: &::dynreg::Vector<2>,
+        qdd_r: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Vector<2> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, _]] = q.data.0;
+        let (_, c_0) = ::dynreg::math::sincos(q_0);
+        let [[qddr_0, _]] = qdd_r.data.0;
+        ::dynreg::math::columns([[mul_add(122.625, c_0, 8.125 * qddr_0), 0.0]])
+    }
+    /// Cost: 6 multiplications, 4 additions, 1 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn tip_pose(&self, q: &::dynreg::Vector<2>) -> ::dynreg::nalgebra::Isometry3<f64> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let t0 = mul_add(s_0, c_1, c_0 * s_1);
+        let t1 = mul_add(-s_0, s_1, c_0 * c_1);
+        let rotation = ::dynreg::nalgebra::Rotation3::<
+            f64,
+        >::from_matrix_unchecked(
+            ::dynreg::nalgebra::Matrix3::new(t1, -t0, 0.0, t0, t1, 0.0, 0.0, 0.0, 1.0),
+        );
+        ::dynreg::nalgebra::Isometry3::from_parts(
+            ::dynreg::nalgebra::Translation3::new(
+                0.5 * (c_0 + t1),
+                0.5 * (s_0 + t0),
+                0.0,
+            ),
+            ::dynreg::nalgebra::UnitQuaternion::from_rotation_matrix(&rotation),
+        )
+    }
+    /// Cost: 8 multiplications, 6 additions, 1 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn tip_jacobian(&self, q: &::dynreg::Vector<2>) -> ::dynreg::Matrix<6, 2> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let t0 = mul_add(-s_0, s_1, mul_add(c_0, c_1, c_0));
+        let t1 = mul_add(c_0, s_1, mul_add(s_0, c_1, s_0));
+        ::dynreg::math::columns([
+            [-(0.5 * t1), 0.5 * t0, 0.0, 0.0, 0.0, 1.0],
+            [0.5 * (s_0 - t1), 0.5 * (t0 - c_0), 0.0, 0.0, 0.0, 1.0],
+        ])
+    }
+    /// Cost: 14 multiplications, 6 additions, 1 negations; 5 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn tip_jacobian_dot_qd(
+        &self,
+        q: &::dynreg::Vector<2>,
+        qd: &::dynreg::Vector<2>,
+    ) -> ::dynreg::Vector<6> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let t0 = qd_0 * qd_0;
+        let t1 = qd_0 + qd_1;
+        let t2 = s_1 * t0;
+        let t3 = mul_add(s_0, c_1, c_0 * s_1);
+        let t4 = mul_add(-s_0, s_1, c_0 * c_1);
+        let t5 = mul_add(t1, t1, c_1 * t0);
+        ::dynreg::math::columns([
+            [
+                -(0.5 * mul_add(t4, t5, t2 * t3)),
+                0.5 * mul_add(-t3, t5, t2 * t4),
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            ],
+        ])
+    }
+}
+#[allow(clippy::approx_constant, clippy::unreadable_literal)]
+impl ::dynreg::PhysicalParameters<2, 2> for Planar2 {
+    const SYMBOL_NAMES: [&'static str; 2] = ["link2.izz", "link2.mass"];
+    const SYMBOL_NOMINAL: [f64; 2] = [3.0, 30.0];
+    /// Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn lambda_from_symbols(&self, symbols: &::dynreg::Vector<2>) -> ::dynreg::Vector<2> {
+        let [[sym_0, sym_1]] = symbols.data.0;
+        ::dynreg::math::columns([[sym_0, sym_1]])
+    }
+}
+/// The functions of the model in single precision.
+#[allow(
+    clippy::approx_constant,
+    clippy::unreadable_literal,
+    clippy::too_many_lines,
+    clippy::many_single_char_names,
+    clippy::similar_names
+)]
+impl Planar2 {
+    /// `inverse_dynamics` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 19 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 19 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn inverse_dynamics_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qdd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        qd: &::dynreg::nalgebra::SVector<f32, 2>,
+        qdd: &::dynreg::nalgebra::SVector<f32, 2>,
+        lambda: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SVector<f32, 2> {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
@@ -81,32 +420,27 @@ impl Planar2 {
                 * (mul_addf(-s_1, mul_addf(-0.5, qd_0 * qd_0, 9.81 * s_0), c_1 * t0)
                     * l_1),
         );
-        ::dynreg::nalgebra::SVector::<
-            f32,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [
-                    t3
-                        + mul_addf(
-                            0.125,
-                            l_1 * mul_addf(4.0, t0, mul_addf(-t1, s_1 * t1, c_1 * t2)),
-                            mul_addf(8.125, u_0, 122.625 * c_0),
-                        ),
-                    t3,
-                ],
-            ]),
-        )
+        ::dynreg::math::columns([
+            [
+                t3
+                    + mul_addf(
+                        0.125,
+                        l_1 * mul_addf(4.0, t0, mul_addf(-t1, s_1 * t1, c_1 * t2)),
+                        mul_addf(8.125, u_0, 122.625 * c_0),
+                    ),
+                t3,
+            ],
+        ])
     }
-    ///`mass_matrix` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `mass_matrix` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 4 multiplications, 5 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 4 multiplications, 5 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn mass_matrix_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        lambda: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2, 2> {
         use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
         let (_, c_1) = ::dynreg::math::sincosf(q_1);
@@ -114,27 +448,18 @@ impl Planar2 {
         let t0 = mul_addf(0.0625, l_1, l_0);
         let t1 = c_1 * l_1;
         let t2 = mul_addf(0.125, t1, t0);
-        ::dynreg::nalgebra::SMatrix::<
-            f32,
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [mul_addf(0.25, l_1 + t1, 8.125 + t0), t2],
-                [t2, t0],
-            ]),
-        )
+        ::dynreg::math::columns([[mul_addf(0.25, l_1 + t1, 8.125 + t0), t2], [t2, t0]])
     }
-    ///`coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 7 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 7 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn coriolis_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        qd: &::dynreg::nalgebra::SVector<f32, 2>,
+        lambda: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SVector<f32, 2> {
         use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
         let (s_1, _) = ::dynreg::math::sincosf(q_1);
@@ -143,25 +468,18 @@ impl Planar2 {
         let t0 = qd_0 + qd_1;
         let t1 = s_1 * l_1;
         let t2 = qd_0 * qd_0 * t1;
-        ::dynreg::nalgebra::SVector::<
-            f32,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [0.125 * mul_addf(-(t0 * t0), t1, t2), 0.125 * t2],
-            ]),
-        )
+        ::dynreg::math::columns([[0.125 * mul_addf(-(t0 * t0), t1, t2), 0.125 * t2]])
     }
-    ///`coriolis_matrix` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `coriolis_matrix` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 6 multiplications, 2 additions, 1 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 6 multiplications, 2 additions, 1 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn coriolis_matrix_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        qd: &::dynreg::nalgebra::SVector<f32, 2>,
+        lambda: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2, 2> {
         let [[_, q_1]] = q.data.0;
         let (s_1, _) = ::dynreg::math::sincosf(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
@@ -169,140 +487,100 @@ impl Planar2 {
         let t0 = s_1 * l_1;
         let t1 = (qd_0 + qd_1) * t0;
         let t2 = qd_0 * t0;
-        ::dynreg::nalgebra::SMatrix::<
-            f32,
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [0.125 * (t2 - t1), 0.125 * t2],
-                [-(0.125 * t1), 0.0],
-            ]),
-        )
+        ::dynreg::math::columns([[0.125 * (t2 - t1), 0.125 * t2], [-(0.125 * t1), 0.0]])
     }
-    ///`gravity` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `gravity` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 7 multiplications, 3 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 7 multiplications, 3 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn gravity_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        lambda: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SVector<f32, 2> {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let [[_, l_1]] = lambda.data.0;
         let t0 = c_0 * l_1;
         let t1 = 2.4525 * mul_addf(-(s_0 * s_1), l_1, c_1 * t0);
-        ::dynreg::nalgebra::SVector::<
-            f32,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [mul_addf(122.625, c_0, 4.905 * t0) + t1, t1],
-            ]),
-        )
+        ::dynreg::math::columns([[mul_addf(122.625, c_0, 4.905 * t0) + t1, t1]])
     }
-    ///`friction` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `friction` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn friction_f32(
         &self,
-        _qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        _lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
-        ::dynreg::nalgebra::SVector::<
-            f32,
-            2,
-        >::from_array_storage(::dynreg::nalgebra::ArrayStorage([[0.0, 0.0]]))
+        _qd: &::dynreg::nalgebra::SVector<f32, 2>,
+        _lambda: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SVector<f32, 2> {
+        ::dynreg::math::columns([[0.0, 0.0]])
     }
-    ///`regressor_mass` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `regressor_mass` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 6 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 6 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_mass_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        u: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        u: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2, 2> {
         use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
         let (_, c_1) = ::dynreg::math::sincosf(q_1);
         let [[u_0, u_1]] = u.data.0;
         let t0 = u_0 + u_1;
         let t1 = mul_addf(0.0625, t0, 0.125 * (u_0 * c_1));
-        ::dynreg::nalgebra::SMatrix::<
-            f32,
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [t0, t0],
-                [mul_addf(0.125, c_1 * t0, mul_addf(0.25, u_0, t1)), t1],
-            ]),
-        )
+        ::dynreg::math::columns([
+            [t0, t0],
+            [mul_addf(0.125, c_1 * t0, mul_addf(0.25, u_0, t1)), t1],
+        ])
     }
-    ///`regressor_coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `regressor_coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 6 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 6 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_coriolis_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        qd: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2, 2> {
         use ::dynreg::math::mul_addf;
         let [[_, q_1]] = q.data.0;
         let (s_1, _) = ::dynreg::math::sincosf(q_1);
         let [[qd_0, qd_1]] = qd.data.0;
         let t0 = qd_0 + qd_1;
         let t1 = s_1 * (qd_0 * qd_0);
-        ::dynreg::nalgebra::SMatrix::<
-            f32,
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [0.0, 0.0],
-                [0.125 * mul_addf(-s_1, t0 * t0, t1), 0.125 * t1],
-            ]),
-        )
+        ::dynreg::math::columns([
+            [0.0, 0.0],
+            [0.125 * mul_addf(-s_1, t0 * t0, t1), 0.125 * t1],
+        ])
     }
-    ///`regressor_gravity` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `regressor_gravity` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 4 multiplications, 2 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 4 multiplications, 2 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_gravity_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2, 2> {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let t0 = 2.4525 * mul_addf(-s_0, s_1, c_0 * c_1);
-        ::dynreg::nalgebra::SMatrix::<
-            f32,
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [0.0, 0.0],
-                [mul_addf(4.905, c_0, t0), t0],
-            ]),
-        )
+        ::dynreg::math::columns([[0.0, 0.0], [mul_addf(4.905, c_0, t0), t0]])
     }
-    ///`regressor` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `regressor` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 14 multiplications, 9 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 14 multiplications, 9 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        u: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        qd: &::dynreg::nalgebra::SVector<f32, 2>,
+        u: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2, 2> {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
@@ -317,51 +595,38 @@ impl Planar2 {
                 mul_addf(-0.5, qd_0 * qd_0, 9.81 * s_0),
                 mul_addf(c_1, t0, 0.25 * t2),
             );
-        ::dynreg::nalgebra::SMatrix::<
-            f32,
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [t2, t2],
-                [t3 + mul_addf(0.125, mul_addf(-t1, s_1 * t1, c_1 * t2), 0.5 * t0), t3],
-            ]),
-        )
+        ::dynreg::math::columns([
+            [t2, t2],
+            [t3 + mul_addf(0.125, mul_addf(-t1, s_1 * t1, c_1 * t2), 0.5 * t0), t3],
+        ])
     }
-    ///`known` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `known` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn known_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        _qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        u: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        _qd: &::dynreg::nalgebra::SVector<f32, 2>,
+        u: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SVector<f32, 2> {
         use ::dynreg::math::mul_addf;
         let [[q_0, _]] = q.data.0;
         let (_, c_0) = ::dynreg::math::sincosf(q_0);
         let [[u_0, _]] = u.data.0;
-        ::dynreg::nalgebra::SVector::<
-            f32,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [mul_addf(8.125, u_0, 122.625 * c_0), 0.0],
-            ]),
-        )
+        ::dynreg::math::columns([[mul_addf(8.125, u_0, 122.625 * c_0), 0.0]])
     }
-    ///`regressor_slotine_li` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `regressor_slotine_li` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 14 multiplications, 10 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 14 multiplications, 10 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn regressor_slotine_li_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qd_r: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qdd_r: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        qd: &::dynreg::nalgebra::SVector<f32, 2>,
+        qd_r: &::dynreg::nalgebra::SVector<f32, 2>,
+        qdd_r: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2, 2> {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
@@ -376,56 +641,43 @@ impl Planar2 {
                 mul_addf(-0.5, qd_0 * qdr_0, 9.81 * s_0),
                 mul_addf(c_1, t0, 0.25 * t1),
             );
-        ::dynreg::nalgebra::SMatrix::<
-            f32,
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [t1, t1],
-                [
-                    t2
-                        + mul_addf(
-                            0.125,
-                            mul_addf(-(qdr_0 + qdr_1), s_1 * (qd_0 + qd_1), c_1 * t1),
-                            0.5 * t0,
-                        ),
-                    t2,
-                ],
-            ]),
-        )
+        ::dynreg::math::columns([
+            [t1, t1],
+            [
+                t2
+                    + mul_addf(
+                        0.125,
+                        mul_addf(-(qdr_0 + qdr_1), s_1 * (qd_0 + qd_1), c_1 * t1),
+                        0.5 * t0,
+                    ),
+                t2,
+            ],
+        ])
     }
-    ///`known_slotine_li` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `known_slotine_li` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn known_slotine_li_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        _qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        _qd_r: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qdd_r: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SVector<f32, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        _qd: &::dynreg::nalgebra::SVector<f32, 2>,
+        _qd_r: &::dynreg::nalgebra::SVector<f32, 2>,
+        qdd_r: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SVector<f32, 2> {
         use ::dynreg::math::mul_addf;
         let [[q_0, _]] = q.data.0;
         let (_, c_0) = ::dynreg::math::sincosf(q_0);
         let [[qddr_0, _]] = qdd_r.data.0;
-        ::dynreg::nalgebra::SVector::<
-            f32,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [mul_addf(122.625, c_0, 8.125 * qddr_0), 0.0],
-            ]),
-        )
+        ::dynreg::math::columns([[mul_addf(122.625, c_0, 8.125 * qddr_0), 0.0]])
     }
-    ///`tip_pose` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `tip_pose` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 6 multiplications, 4 additions, 1 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 6 multiplications, 4 additions, 1 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn tip_pose_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
     ) -> ::dynreg::nalgebra::Isometry3<f32> {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
@@ -446,39 +698,33 @@ impl Planar2 {
             ::dynreg::nalgebra::UnitQuaternion::from_rotation_matrix(&rotation),
         )
     }
-    ///`tip_jacobian` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `tip_jacobian` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 8 multiplications, 6 additions, 1 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 8 multiplications, 6 additions, 1 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn tip_jacobian_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SMatrix<f32, 6usize, 2usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 6, 2> {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
         let t0 = mul_addf(-s_0, s_1, mul_addf(c_0, c_1, c_0));
         let t1 = mul_addf(c_0, s_1, mul_addf(s_0, c_1, s_0));
-        ::dynreg::nalgebra::SMatrix::<
-            f32,
-            6,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [-(0.5 * t1), 0.5 * t0, 0.0, 0.0, 0.0, 1.0],
-                [0.5 * (s_0 - t1), 0.5 * (t0 - c_0), 0.0, 0.0, 0.0, 1.0],
-            ]),
-        )
+        ::dynreg::math::columns([
+            [-(0.5 * t1), 0.5 * t0, 0.0, 0.0, 0.0, 1.0],
+            [0.5 * (s_0 - t1), 0.5 * (t0 - c_0), 0.0, 0.0, 0.0, 1.0],
+        ])
     }
-    ///`tip_jacobian_dot_qd` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `tip_jacobian_dot_qd` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
-    ///Cost: 14 multiplications, 6 additions, 1 negations; 5 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    /// Cost: 14 multiplications, 6 additions, 1 negations; 5 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
     pub fn tip_jacobian_dot_qd_f32(
         &self,
-        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
-        qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
-    ) -> ::dynreg::nalgebra::SVector<f32, 6usize> {
+        q: &::dynreg::nalgebra::SVector<f32, 2>,
+        qd: &::dynreg::nalgebra::SVector<f32, 2>,
+    ) -> ::dynreg::nalgebra::SVector<f32, 6> {
         use ::dynreg::math::mul_addf;
         let [[q_0, q_1]] = q.data.0;
         let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
@@ -489,440 +735,15 @@ impl Planar2 {
         let t3 = mul_addf(s_0, c_1, c_0 * s_1);
         let t4 = mul_addf(-s_0, s_1, c_0 * c_1);
         let t5 = mul_addf(t1, t1, c_1 * t0);
-        ::dynreg::nalgebra::SVector::<
-            f32,
-            6,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [
-                    -(0.5 * mul_addf(t4, t5, t2 * t3)),
-                    0.5 * mul_addf(-t3, t5, t2 * t4),
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                ],
-            ]),
-        )
-    }
-}
-#[allow(
-    clippy::approx_constant,
-    clippy::unreadable_literal,
-    clippy::too_many_lines,
-    clippy::many_single_char_names,
-    clippy::similar_names
-)]
-impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
-    const NAME: &'static str = "planar2";
-    const JOINT_NAMES: [&'static str; 2usize] = ["joint1", "joint2"];
-    const PARAM_NAMES: [&'static str; 2usize] = ["link2.izz", "link2.mass"];
-    const PARAM_KINDS: [::dynreg::ParamKind; 2usize] = {
-        use ::dynreg::{ParamKind::*, InertiaEntry::*};
-        [ComInertia { body: 2, entry: Zz }, Mass { body: 2 }]
-    };
-    const NOMINAL: [f64; 2usize] = [3.0, 30.0];
-    ///Cost: 19 multiplications, 12 additions, 0 negations; 9 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn inverse_dynamics(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        qd: &::dynreg::Vector<2usize>,
-        qdd: &::dynreg::Vector<2usize>,
-        lambda: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Vector<2usize> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, q_1]] = q.data.0;
-        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let [[qd_0, qd_1]] = qd.data.0;
-        let [[u_0, u_1]] = qdd.data.0;
-        let [[l_0, l_1]] = lambda.data.0;
-        let t0 = mul_add(9.81, c_0, 0.5 * u_0);
-        let t1 = qd_0 + qd_1;
-        let t2 = u_0 + u_1;
-        let t3 = mul_add(
-            t2,
-            mul_add(0.0625, l_1, l_0),
-            0.25
-                * (mul_add(-s_1, mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0), c_1 * t0) * l_1),
-        );
-        ::dynreg::Vector::<
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [
-                    t3
-                        + mul_add(
-                            0.125,
-                            l_1 * mul_add(4.0, t0, mul_add(-t1, s_1 * t1, c_1 * t2)),
-                            mul_add(8.125, u_0, 122.625 * c_0),
-                        ),
-                    t3,
-                ],
-            ]),
-        )
-    }
-    ///Cost: 4 multiplications, 5 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn mass_matrix(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        lambda: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Matrix<2usize, 2usize> {
-        use ::dynreg::math::mul_add;
-        let [[_, q_1]] = q.data.0;
-        let (_, c_1) = ::dynreg::math::sincos(q_1);
-        let [[l_0, l_1]] = lambda.data.0;
-        let t0 = mul_add(0.0625, l_1, l_0);
-        let t1 = c_1 * l_1;
-        let t2 = mul_add(0.125, t1, t0);
-        ::dynreg::Matrix::<
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [mul_add(0.25, l_1 + t1, 8.125 + t0), t2],
-                [t2, t0],
-            ]),
-        )
-    }
-    ///Cost: 7 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn coriolis(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        qd: &::dynreg::Vector<2usize>,
-        lambda: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Vector<2usize> {
-        use ::dynreg::math::mul_add;
-        let [[_, q_1]] = q.data.0;
-        let (s_1, _) = ::dynreg::math::sincos(q_1);
-        let [[qd_0, qd_1]] = qd.data.0;
-        let [[_, l_1]] = lambda.data.0;
-        let t0 = qd_0 + qd_1;
-        let t1 = s_1 * l_1;
-        let t2 = qd_0 * qd_0 * t1;
-        ::dynreg::Vector::<
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [0.125 * mul_add(-(t0 * t0), t1, t2), 0.125 * t2],
-            ]),
-        )
-    }
-    ///Cost: 6 multiplications, 2 additions, 1 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn coriolis_matrix(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        qd: &::dynreg::Vector<2usize>,
-        lambda: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Matrix<2usize, 2usize> {
-        let [[_, q_1]] = q.data.0;
-        let (s_1, _) = ::dynreg::math::sincos(q_1);
-        let [[qd_0, qd_1]] = qd.data.0;
-        let [[_, l_1]] = lambda.data.0;
-        let t0 = s_1 * l_1;
-        let t1 = (qd_0 + qd_1) * t0;
-        let t2 = qd_0 * t0;
-        ::dynreg::Matrix::<
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [0.125 * (t2 - t1), 0.125 * t2],
-                [-(0.125 * t1), 0.0],
-            ]),
-        )
-    }
-    ///Cost: 7 multiplications, 3 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn gravity(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        lambda: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Vector<2usize> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, q_1]] = q.data.0;
-        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let [[_, l_1]] = lambda.data.0;
-        let t0 = c_0 * l_1;
-        let t1 = 2.4525 * mul_add(-(s_0 * s_1), l_1, c_1 * t0);
-        ::dynreg::Vector::<
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [mul_add(122.625, c_0, 4.905 * t0) + t1, t1],
-            ]),
-        )
-    }
-    ///Cost: 6 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn regressor_mass(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        u: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Matrix<2usize, 2usize> {
-        use ::dynreg::math::mul_add;
-        let [[_, q_1]] = q.data.0;
-        let (_, c_1) = ::dynreg::math::sincos(q_1);
-        let [[u_0, u_1]] = u.data.0;
-        let t0 = u_0 + u_1;
-        let t1 = mul_add(0.0625, t0, 0.125 * (u_0 * c_1));
-        ::dynreg::Matrix::<
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [t0, t0],
-                [mul_add(0.125, c_1 * t0, mul_add(0.25, u_0, t1)), t1],
-            ]),
-        )
-    }
-    ///Cost: 6 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn regressor_coriolis(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        qd: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Matrix<2usize, 2usize> {
-        use ::dynreg::math::mul_add;
-        let [[_, q_1]] = q.data.0;
-        let (s_1, _) = ::dynreg::math::sincos(q_1);
-        let [[qd_0, qd_1]] = qd.data.0;
-        let t0 = qd_0 + qd_1;
-        let t1 = s_1 * (qd_0 * qd_0);
-        ::dynreg::Matrix::<
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [0.0, 0.0],
-                [0.125 * mul_add(-s_1, t0 * t0, t1), 0.125 * t1],
-            ]),
-        )
-    }
-    ///Cost: 4 multiplications, 2 additions, 0 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn regressor_gravity(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Matrix<2usize, 2usize> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, q_1]] = q.data.0;
-        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let t0 = 2.4525 * mul_add(-s_0, s_1, c_0 * c_1);
-        ::dynreg::Matrix::<
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([[0.0, 0.0], [mul_add(4.905, c_0, t0), t0]]),
-        )
-    }
-    ///Cost: 14 multiplications, 9 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn regressor(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        qd: &::dynreg::Vector<2usize>,
-        u: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Matrix<2usize, 2usize> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, q_1]] = q.data.0;
-        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let [[qd_0, qd_1]] = qd.data.0;
-        let [[u_0, u_1]] = u.data.0;
-        let t0 = mul_add(9.81, c_0, 0.5 * u_0);
-        let t1 = qd_0 + qd_1;
-        let t2 = u_0 + u_1;
-        let t3 = 0.25
-            * mul_add(
-                -s_1,
-                mul_add(-0.5, qd_0 * qd_0, 9.81 * s_0),
-                mul_add(c_1, t0, 0.25 * t2),
-            );
-        ::dynreg::Matrix::<
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [t2, t2],
-                [t3 + mul_add(0.125, mul_add(-t1, s_1 * t1, c_1 * t2), 0.5 * t0), t3],
-            ]),
-        )
-    }
-    ///Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn known(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        _qd: &::dynreg::Vector<2usize>,
-        u: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Vector<2usize> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, _]] = q.data.0;
-        let (_, c_0) = ::dynreg::math::sincos(q_0);
-        let [[u_0, _]] = u.data.0;
-        ::dynreg::Vector::<
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([[mul_add(8.125, u_0, 122.625 * c_0), 0.0]]),
-        )
-    }
-    ///Cost: 14 multiplications, 10 additions, 0 negations; 6 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn regressor_slotine_li(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        qd: &::dynreg::Vector<2usize>,
-        qd_r: &::dynreg::Vector<2usize>,
-        qdd_r: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Matrix<2usize, 2usize> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, q_1]] = q.data.0;
-        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let [[qd_0, qd_1]] = qd.data.0;
-        let [[qdr_0, qdr_1]] = qd_r.data.0;
-        let [[qddr_0, qddr_1]] = qdd_r.data.0;
-        let t0 = mul_add(9.81, c_0, 0.5 * qddr_0);
-        let t1 = qddr_0 + qddr_1;
-        let t2 = 0.25
-            * mul_add(
-                -s_1,
-                mul_add(-0.5, qd_0 * qdr_0, 9.81 * s_0),
-                mul_add(c_1, t0, 0.25 * t1),
-            );
-        ::dynreg::Matrix::<
-            2,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [t1, t1],
-                [
-                    t2
-                        + mul_add(
-                            0.125,
-                            mul_add(-(qdr_0 + qdr_1), s_1 * (qd_0 + qd_1), c_1 * t1),
-                            0.5 * t0,
-                        ),
-                    t2,
-                ],
-            ]),
-        )
-    }
-    ///Cost: 2 multiplications, 1 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn known_slotine_li(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        _qd: &::dynreg::Vector<2usize>,
-        _qd_r: &::dynreg::Vector<2usize>,
-        qdd_r: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Vector<2usize> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, _]] = q.data.0;
-        let (_, c_0) = ::dynreg::math::sincos(q_0);
-        let [[qddr_0, _]] = qdd_r.data.0;
-        ::dynreg::Vector::<
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [mul_add(122.625, c_0, 8.125 * qddr_0), 0.0],
-            ]),
-        )
-    }
-    ///Cost: 6 multiplications, 4 additions, 1 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn tip_pose(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::nalgebra::Isometry3<f64> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, q_1]] = q.data.0;
-        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let t0 = mul_add(s_0, c_1, c_0 * s_1);
-        let t1 = mul_add(-s_0, s_1, c_0 * c_1);
-        let rotation = ::dynreg::nalgebra::Rotation3::<
-            f64,
-        >::from_matrix_unchecked(
-            ::dynreg::nalgebra::Matrix3::new(t1, -t0, 0.0, t0, t1, 0.0, 0.0, 0.0, 1.0),
-        );
-        ::dynreg::nalgebra::Isometry3::from_parts(
-            ::dynreg::nalgebra::Translation3::new(
-                0.5 * (c_0 + t1),
-                0.5 * (s_0 + t0),
+        ::dynreg::math::columns([
+            [
+                -(0.5 * mul_addf(t4, t5, t2 * t3)),
+                0.5 * mul_addf(-t3, t5, t2 * t4),
                 0.0,
-            ),
-            ::dynreg::nalgebra::UnitQuaternion::from_rotation_matrix(&rotation),
-        )
-    }
-    ///Cost: 8 multiplications, 6 additions, 1 negations; 4 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn tip_jacobian(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Matrix<6usize, 2usize> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, q_1]] = q.data.0;
-        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let t0 = mul_add(-s_0, s_1, mul_add(c_0, c_1, c_0));
-        let t1 = mul_add(c_0, s_1, mul_add(s_0, c_1, s_0));
-        ::dynreg::Matrix::<
-            6,
-            2,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [-(0.5 * t1), 0.5 * t0, 0.0, 0.0, 0.0, 1.0],
-                [0.5 * (s_0 - t1), 0.5 * (t0 - c_0), 0.0, 0.0, 0.0, 1.0],
-            ]),
-        )
-    }
-    ///Cost: 14 multiplications, 6 additions, 1 negations; 5 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn tip_jacobian_dot_qd(
-        &self,
-        q: &::dynreg::Vector<2usize>,
-        qd: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Vector<6usize> {
-        use ::dynreg::math::mul_add;
-        let [[q_0, q_1]] = q.data.0;
-        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
-        let [[qd_0, qd_1]] = qd.data.0;
-        let t0 = qd_0 * qd_0;
-        let t1 = qd_0 + qd_1;
-        let t2 = s_1 * t0;
-        let t3 = mul_add(s_0, c_1, c_0 * s_1);
-        let t4 = mul_add(-s_0, s_1, c_0 * c_1);
-        let t5 = mul_add(t1, t1, c_1 * t0);
-        ::dynreg::Vector::<
-            6,
-        >::from_array_storage(
-            ::dynreg::nalgebra::ArrayStorage([
-                [
-                    -(0.5 * mul_add(t4, t5, t2 * t3)),
-                    0.5 * mul_add(-t3, t5, t2 * t4),
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.0,
-                ],
-            ]),
-        )
-    }
-}
-#[allow(clippy::approx_constant, clippy::unreadable_literal)]
-impl ::dynreg::PhysicalParameters<2usize, 2usize> for Planar2 {
-    const SYMBOL_NAMES: [&'static str; 2usize] = ["link2.izz", "link2.mass"];
-    const SYMBOL_NOMINAL: [f64; 2usize] = [3.0, 30.0];
-    ///Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
-    #[inline]
-    fn lambda_from_symbols(
-        &self,
-        symbols: &::dynreg::Vector<2usize>,
-    ) -> ::dynreg::Vector<2usize> {
-        let [[sym_0, sym_1]] = symbols.data.0;
-        ::dynreg::Vector::<
-            2,
-        >::from_array_storage(::dynreg::nalgebra::ArrayStorage([[sym_0, sym_1]]))
+                0.0,
+                0.0,
+                0.0,
+            ],
+        ])
     }
 }

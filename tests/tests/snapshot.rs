@@ -27,11 +27,8 @@ fn generate(spec: &Path) -> String {
 fn planar2_snapshot_is_up_to_date() {
     let fresh = generate(&repo().join("robots/planar2/robot.toml"));
     if fresh != SNAPSHOT && std::env::var_os("DYNREG_BLESS").is_some_and(|v| v == "1") {
-        dynreg_codegen::builder::write_atomically(
-            &repo().join("tests/generated/planar2.rs"),
-            &fresh,
-        )
-        .unwrap_or_else(|e| panic!("{e}"));
+        dynreg_codegen::write_atomically(&repo().join("tests/generated/planar2.rs"), &fresh)
+            .unwrap_or_else(|e| panic!("{e}"));
         return;
     }
     if fresh != SNAPSHOT {

@@ -68,11 +68,14 @@ fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
         "\noperations of the all-numeric model (multiplications / additions / negations):"
     );
     let nominal = nominal_op_counts(&spec_model, &spec).map_err(|e| e.to_string())?;
-    for (name, c) in &nominal {
+    for (id, c) in &nominal {
         let _ = writeln!(
             out,
-            "  {name:<22} {:>6} / {:>6} / {:>5}",
-            c.mul, c.add, c.neg
+            "  {:<22} {:>6} / {:>6} / {:>5}",
+            id.name(),
+            c.mul,
+            c.add,
+            c.neg
         );
     }
     let (fm, fa) = featherstone_rnea(n);
@@ -87,11 +90,14 @@ fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
             "\noperations of the generated functions, λ at run time ({} parameters):",
             derived.p()
         );
-        for (name, c) in op_counts(&derived) {
+        for (id, c) in op_counts(&derived) {
             let _ = writeln!(
                 out,
-                "  {name:<22} {:>6} / {:>6} / {:>5}",
-                c.mul, c.add, c.neg
+                "  {:<22} {:>6} / {:>6} / {:>5}",
+                id.name(),
+                c.mul,
+                c.add,
+                c.neg
             );
         }
     }

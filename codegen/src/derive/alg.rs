@@ -7,7 +7,6 @@ use std::collections::BTreeMap;
 
 pub trait Alg {
     type S: Clone;
-    fn graph(&mut self) -> &mut Graph;
     fn constant(&mut self, v: f64) -> Self::S;
     fn var(&mut self, v: Var) -> Self::S;
     fn add(&mut self, a: &Self::S, b: &Self::S) -> Self::S;
@@ -35,9 +34,6 @@ pub struct PolyAlg<'g> {
 
 impl Alg for PolyAlg<'_> {
     type S = Poly;
-    fn graph(&mut self) -> &mut Graph {
-        self.g
-    }
     fn constant(&mut self, v: f64) -> Poly {
         let n = self.g.constant(v);
         Poly::from_node(self.g, n)
@@ -93,9 +89,6 @@ impl NodeAlg<'_> {
 
 impl Alg for NodeAlg<'_> {
     type S = NodeId;
-    fn graph(&mut self) -> &mut Graph {
-        self.g
-    }
     fn constant(&mut self, v: f64) -> NodeId {
         self.g.constant(v)
     }
@@ -127,9 +120,6 @@ pub struct DualAlg<'a, A: Alg> {
 
 impl<A: Alg> Alg for DualAlg<'_, A> {
     type S = (A::S, A::S);
-    fn graph(&mut self) -> &mut Graph {
-        self.inner.graph()
-    }
     fn constant(&mut self, v: f64) -> Self::S {
         (self.inner.constant(v), self.inner.zero())
     }

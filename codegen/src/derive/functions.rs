@@ -11,10 +11,95 @@ use crate::spec::{Error, Spec};
 use dynreg::ParamKind;
 use std::collections::{BTreeMap, BTreeSet};
 
+/// A generated function: how derive and emit (and the tests) name it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum FunctionId {
+    /// `inverse_dynamics`.
+    InverseDynamics,
+    /// `mass_matrix`.
+    MassMatrix,
+    /// `coriolis`.
+    Coriolis,
+    /// `coriolis_matrix`.
+    CoriolisMatrix,
+    /// `gravity`.
+    Gravity,
+    /// `friction`.
+    Friction,
+    /// `regressor_mass`.
+    RegressorMass,
+    /// `regressor_coriolis`.
+    RegressorCoriolis,
+    /// `regressor_gravity`.
+    RegressorGravity,
+    /// `regressor`.
+    Regressor,
+    /// `known`.
+    Known,
+    /// `regressor_slotine_li`.
+    RegressorSlotineLi,
+    /// `known_slotine_li`.
+    KnownSlotineLi,
+    /// `tip_pose`.
+    TipPose,
+    /// `tip_jacobian`.
+    TipJacobian,
+    /// `tip_jacobian_dot_qd`.
+    TipJacobianDotQd,
+    /// `lambda_from_symbols`.
+    LambdaFromSymbols,
+}
+
+impl FunctionId {
+    /// Every function, in the order the generated file lists them.
+    pub const ALL: [FunctionId; 17] = [
+        FunctionId::InverseDynamics,
+        FunctionId::MassMatrix,
+        FunctionId::Coriolis,
+        FunctionId::CoriolisMatrix,
+        FunctionId::Gravity,
+        FunctionId::Friction,
+        FunctionId::RegressorMass,
+        FunctionId::RegressorCoriolis,
+        FunctionId::RegressorGravity,
+        FunctionId::Regressor,
+        FunctionId::Known,
+        FunctionId::RegressorSlotineLi,
+        FunctionId::KnownSlotineLi,
+        FunctionId::TipPose,
+        FunctionId::TipJacobian,
+        FunctionId::TipJacobianDotQd,
+        FunctionId::LambdaFromSymbols,
+    ];
+
+    /// The function's name in the generated code (`NAME_f32` for its single-precision twin).
+    pub const fn name(self) -> &'static str {
+        match self {
+            FunctionId::InverseDynamics => "inverse_dynamics",
+            FunctionId::MassMatrix => "mass_matrix",
+            FunctionId::Coriolis => "coriolis",
+            FunctionId::CoriolisMatrix => "coriolis_matrix",
+            FunctionId::Gravity => "gravity",
+            FunctionId::Friction => "friction",
+            FunctionId::RegressorMass => "regressor_mass",
+            FunctionId::RegressorCoriolis => "regressor_coriolis",
+            FunctionId::RegressorGravity => "regressor_gravity",
+            FunctionId::Regressor => "regressor",
+            FunctionId::Known => "known",
+            FunctionId::RegressorSlotineLi => "regressor_slotine_li",
+            FunctionId::KnownSlotineLi => "known_slotine_li",
+            FunctionId::TipPose => "tip_pose",
+            FunctionId::TipJacobian => "tip_jacobian",
+            FunctionId::TipJacobianDotQd => "tip_jacobian_dot_qd",
+            FunctionId::LambdaFromSymbols => "lambda_from_symbols",
+        }
+    }
+}
+
 /// One generated function: `rows`×`cols` outputs, column-major.
 #[derive(Clone, Debug)]
 pub struct Function {
-    pub name: &'static str,
+    pub id: FunctionId,
     pub rows: usize,
     pub cols: usize,
     pub outputs: Vec<NodeId>,
@@ -23,20 +108,20 @@ pub struct Function {
 /// Everything the emitter needs.
 #[derive(Debug)]
 pub struct Derived {
-    pub graph: Graph,
-    pub joint_names: Vec<String>,
-    pub symbol_names: Vec<String>,
-    pub symbol_nominal: Vec<f64>,
-    pub lambda: Vec<Monomial>,
-    pub param_names: Vec<String>,
+    pub(crate) graph: Graph,
+    pub(crate) joint_names: Vec<String>,
+    pub(crate) symbol_names: Vec<String>,
+    pub(crate) symbol_nominal: Vec<f64>,
+    pub(crate) lambda: Vec<Monomial>,
+    pub(crate) param_names: Vec<String>,
     /// What each entry of λ is: its symbol's kind for a lone symbol, otherwise a product.
-    pub param_kinds: Vec<ParamKind>,
-    pub nominal: Vec<f64>,
-    pub gravity: [f64; 3],
+    pub(crate) param_kinds: Vec<ParamKind>,
+    pub(crate) nominal: Vec<f64>,
+    pub(crate) gravity: [f64; 3],
     /// Whether the λ-evaluated functions run Newton–Euler on λ directly (otherwise they contract
     /// the regressor with λ, because a joint placement depends on a symbol).
-    pub direct: bool,
-    pub functions: Vec<Function>,
+    pub(crate) direct: bool,
+    pub(crate) functions: Vec<Function>,
 }
 
 /// How a variable reads its input value.
@@ -76,8 +161,9 @@ fn sign(x: f64) -> f64 {
 }
 
 impl Derived {
-    pub fn function(&self, name: &str) -> Option<&Function> {
-        self.functions.iter().find(|f| f.name == name)
+    /// The function with this id (every id is derived).
+    pub fn function(&self, id: FunctionId) -> Option<&Function> {
+        self.functions.iter().find(|f| f.id == id)
     }
 
     /// Names of the entries of λ, as `PARAM_NAMES` lists them.
@@ -90,10 +176,12 @@ impl Derived {
         &self.param_kinds
     }
 
+    /// Number of degrees of freedom N.
     pub fn n(&self) -> usize {
         self.joint_names.len()
     }
 
+    /// Number of entries P of λ.
     pub fn p(&self) -> usize {
         self.lambda.len()
     }
@@ -215,6 +303,8 @@ fn known(g: &mut Graph, polys: &[Poly]) -> Vec<NodeId> {
     polys.iter().map(|p| p.constant_part(g)).collect()
 }
 
+/// Derives every generated function of a spec over its model, each one optimized (see
+/// `expr::opt`); fails when the tree and the spec disagree or no parameter enters the dynamics.
 pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
     let mut g = Graph::new();
     let sm = SymModel::new(model, spec, &mut g)?;
@@ -360,13 +450,13 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
 
     let mut functions = Vec::new();
     let push = |functions: &mut Vec<Function>,
-                name: &'static str,
+                id: FunctionId,
                 rows: usize,
                 cols: usize,
                 outputs: Vec<NodeId>| {
         debug_assert_eq!(outputs.len(), rows * cols);
         functions.push(Function {
-            name,
+            id,
             rows,
             cols,
             outputs,
@@ -394,11 +484,11 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
                 },
                 all,
             );
-            push(&mut functions, "inverse_dynamics", n, 1, tau);
+            push(&mut functions, FunctionId::InverseDynamics, n, 1, tau);
             let cols = rnea::crba(&mut a, &sm, &place);
             push(
                 &mut functions,
-                "mass_matrix",
+                FunctionId::MassMatrix,
                 n,
                 n,
                 symmetric(&cols).concat(),
@@ -414,17 +504,17 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
                 },
                 friction_only,
             );
-            push(&mut functions, "coriolis", n, 1, cor);
+            push(&mut functions, FunctionId::Coriolis, n, 1, cor);
         } else {
             let tau = tau_full.iter().map(|p| a.contract(p)).collect();
-            push(&mut functions, "inverse_dynamics", n, 1, tau);
+            push(&mut functions, FunctionId::InverseDynamics, n, 1, tau);
             let d: Vec<NodeId> = d_poly
                 .iter()
                 .flat_map(|col| col.iter().map(|p| a.contract(p)).collect::<Vec<_>>())
                 .collect();
-            push(&mut functions, "mass_matrix", n, n, d);
+            push(&mut functions, FunctionId::MassMatrix, n, n, d);
             let cor = tau_cor.iter().map(|p| a.contract(p)).collect();
-            push(&mut functions, "coriolis", n, 1, cor);
+            push(&mut functions, FunctionId::Coriolis, n, 1, cor);
         }
         let cm: Vec<NodeId> = if direct {
             christoffel(&mut a, &sm, &qd_n).concat()
@@ -434,33 +524,32 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
                 .flat_map(|col| col.iter().map(|p| a.contract(p)).collect::<Vec<_>>())
                 .collect()
         };
-        push(&mut functions, "coriolis_matrix", n, n, cm);
+        push(&mut functions, FunctionId::CoriolisMatrix, n, n, cm);
         let grav = if direct {
             let place = rnea::placements(&mut a, &sm);
             rnea::gravity_torques(&mut a, &sm, &place)
         } else {
             tau_grav.iter().map(|p| a.contract(p)).collect()
         };
-        push(&mut functions, "gravity", n, 1, grav);
+        push(&mut functions, FunctionId::Gravity, n, 1, grav);
         let fr = friction_poly.iter().map(|p| a.contract(p)).collect();
-        push(&mut functions, "friction", n, 1, fr);
+        push(&mut functions, FunctionId::Friction, n, 1, fr);
     }
     let p = lambda.len();
     let reg_mass = regressor(&mut g, &tau_mass, &lambda);
-    push(&mut functions, "regressor_mass", n, p, reg_mass);
+    push(&mut functions, FunctionId::RegressorMass, n, p, reg_mass);
     let reg_cor = regressor(&mut g, &tau_cor, &lambda);
-    push(&mut functions, "regressor_coriolis", n, p, reg_cor);
+    push(&mut functions, FunctionId::RegressorCoriolis, n, p, reg_cor);
     let reg_grav = regressor(&mut g, &tau_grav, &lambda);
-    push(&mut functions, "regressor_gravity", n, p, reg_grav);
+    push(&mut functions, FunctionId::RegressorGravity, n, p, reg_grav);
     let reg = regressor(&mut g, &tau_full, &lambda);
-    push(&mut functions, "regressor", n, p, reg);
+    push(&mut functions, FunctionId::Regressor, n, p, reg);
     let kn = known(&mut g, &tau_full);
-    push(&mut functions, "known", n, 1, kn);
+    push(&mut functions, FunctionId::Known, n, 1, kn);
     let reg_sl = regressor(&mut g, &sl_poly, &lambda);
-    push(&mut functions, "regressor_slotine_li", n, p, reg_sl);
+    push(&mut functions, FunctionId::RegressorSlotineLi, n, p, reg_sl);
     let kn_sl = known(&mut g, &sl_poly);
-    push(&mut functions, "known_slotine_li", n, 1, kn_sl);
-    let _ = tau_mass;
+    push(&mut functions, FunctionId::KnownSlotineLi, n, 1, kn_sl);
 
     // Kinematics at the nominal geometry.
     {
@@ -478,18 +567,18 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
             .map(|(row, c)| r[row][c])
             .collect();
         pose.extend(o);
-        push(&mut functions, "tip_pose", 12, 1, pose);
+        push(&mut functions, FunctionId::TipPose, 12, 1, pose);
         let jac = rnea::tip_jacobian(&mut a, &sm, &poses, &o);
         let mut j_out = Vec::with_capacity(6 * n);
         for (lin, ang) in &jac {
             j_out.extend(lin.iter().copied());
             j_out.extend(ang.iter().copied());
         }
-        push(&mut functions, "tip_jacobian", 6, n, j_out);
+        push(&mut functions, FunctionId::TipJacobian, 6, n, j_out);
         let (lin, ang) = rnea::tip_jacobian_dot_qd(&mut a, &sm, &place, &poses, qd_n.clone());
         let mut jd: Vec<NodeId> = lin.to_vec();
         jd.extend(ang);
-        push(&mut functions, "tip_jacobian_dot_qd", 6, 1, jd);
+        push(&mut functions, FunctionId::TipJacobianDotQd, 6, 1, jd);
     }
 
     let from_symbols: Vec<NodeId> = lambda
@@ -505,7 +594,13 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
             acc
         })
         .collect();
-    push(&mut functions, "lambda_from_symbols", p, 1, from_symbols);
+    push(
+        &mut functions,
+        FunctionId::LambdaFromSymbols,
+        p,
+        1,
+        from_symbols,
+    );
     // Each function's outputs rewritten with fewer operations (see `expr::opt`).
     for f in &mut functions {
         f.outputs = opt::optimize(&mut g, &f.outputs);
@@ -529,19 +624,26 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
 /// Values of the inputs of a generated function (missing ones are zero).
 #[derive(Clone, Debug, Default)]
 pub struct Inputs<'a> {
+    /// Joint positions q (N).
     pub q: &'a [f64],
+    /// Joint velocities q̇ (N).
     pub qd: &'a [f64],
+    /// Accelerations q̈, or the `u` of the regressors (N).
     pub u: &'a [f64],
+    /// Reference velocity q̇r of the Slotine–Li functions (N).
     pub qd_r: &'a [f64],
+    /// Reference acceleration q̈r of the Slotine–Li functions (N).
     pub qdd_r: &'a [f64],
+    /// Parameters λ (P).
     pub lambda: &'a [f64],
+    /// Physical symbols (S), for `lambda_from_symbols`.
     pub symbols: &'a [f64],
 }
 
 impl Derived {
     /// Evaluates a function's outputs in f64 straight from the DAG (column-major).
-    pub fn eval(&self, name: &str, inputs: &Inputs<'_>) -> Option<Vec<f64>> {
-        let f = self.function(name)?;
+    pub fn eval(&self, id: FunctionId, inputs: &Inputs<'_>) -> Option<Vec<f64>> {
+        let f = self.function(id)?;
         let env = |var: Var| {
             let (x, read) = raw_input(inputs, var);
             match read {
@@ -556,8 +658,8 @@ impl Derived {
 
     /// Evaluates a function's outputs in f32, as the generated f32 code does: inputs rounded to
     /// f32, sin and cos taken in f32.
-    pub fn eval_f32(&self, name: &str, inputs: &Inputs<'_>) -> Option<Vec<f32>> {
-        let f = self.function(name)?;
+    pub fn eval_f32(&self, id: FunctionId, inputs: &Inputs<'_>) -> Option<Vec<f32>> {
+        let f = self.function(id)?;
         let env = |var: Var| {
             let (x, read) = raw_input(inputs, var);
             let x = x as f32;
@@ -574,10 +676,7 @@ impl Derived {
 
 /// Operation counts of the dynamics of the all-numeric model: every parameter at its nominal
 /// value, folded into the constants (what a generator for numeric parameters would emit).
-pub fn nominal_op_counts(
-    model: &Model,
-    spec: &Spec,
-) -> Result<Vec<(&'static str, OpCount)>, Error> {
+pub fn nominal_op_counts(model: &Model, spec: &Spec) -> Result<Vec<(FunctionId, OpCount)>, Error> {
     let mut g = Graph::new();
     let sm = SymModel::new(model, spec, &mut g)?;
     let n = sm.dofs.len();
@@ -608,10 +707,10 @@ pub fn nominal_op_counts(
         g.op_count(&outputs)
     };
     Ok(vec![
-        ("inverse_dynamics", count(&tau)),
-        ("mass_matrix", count(&mass)),
-        ("coriolis", count(&coriolis)),
-        ("coriolis_matrix", count(&christoffel_matrix)),
-        ("gravity", count(&gravity)),
+        (FunctionId::InverseDynamics, count(&tau)),
+        (FunctionId::MassMatrix, count(&mass)),
+        (FunctionId::Coriolis, count(&coriolis)),
+        (FunctionId::CoriolisMatrix, count(&christoffel_matrix)),
+        (FunctionId::Gravity, count(&gravity)),
     ])
 }

@@ -5,7 +5,7 @@ pub mod alg;
 pub mod functions;
 pub mod rnea;
 
-pub use functions::{Derived, Function, Inputs, derive, nominal_op_counts};
+pub use functions::{Derived, Function, FunctionId, Inputs, derive, nominal_op_counts};
 
 #[cfg(test)]
 mod tests;
@@ -58,11 +58,6 @@ pub struct SymModel {
     pub gravity: [f64; 3],
     /// Whether a joint placement between bodies depends on a symbol.
     pub symbolic_geometry: bool,
-}
-
-fn cst(g: &mut Graph, v: f64) -> Poly {
-    let n = g.constant(v);
-    Poly::from_node(g, n)
 }
 
 fn num(g: &mut Graph, p: &NumPoly) -> Poly {
@@ -225,7 +220,7 @@ fn transform_standard(g: &mut Graph, s: &[Poly; 10], r: &M3, p: &[Poly; 3]) -> [
 }
 
 /// Rotation entries this close to 0 or ±1 are a quarter turn written to finite precision
-/// (cos(π/2) evaluates to 6.1e-17; URDFs often write π/2 as 1.570796325, whose cosine is
+/// (cos(π/2) evaluates to 6.1e-17; URDFs often write π/2 as 1.57079632679, whose cosine is
 /// 4.9e-12). They become exact so that they fold away downstream; no output moves by more than
 /// about this much, relative, far below the 1e-9 agreement required with the oracle.
 const SNAP: f64 = 1e-10;
@@ -393,7 +388,6 @@ impl SymModel {
             let inv = inverse(g, &frames[spec.base]);
             tip = compose(g, &inv, &tip.r, &tip.p);
         }
-        let _ = cst;
         Ok(SymModel {
             dofs,
             bodies,

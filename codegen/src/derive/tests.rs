@@ -1,6 +1,6 @@
 //! The DAG evaluated directly against the numeric oracle, for every robot spec in robots/.
 
-use super::{Derived, Inputs, derive};
+use super::{Derived, FunctionId, Inputs, derive};
 use crate::numeric::{JointExtras as OracleExtras, Robot};
 use crate::spec::Spec;
 use nalgebra::{DMatrix, DVector};
@@ -128,7 +128,7 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
             .collect();
         let lambda = derived
             .eval(
-                "lambda_from_symbols",
+                FunctionId::LambdaFromSymbols,
                 &Inputs {
                     symbols: &symbols,
                     ..Default::default()
@@ -176,32 +176,32 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
             lambda: &lambda,
             symbols: &symbols,
         };
-        let ev = |name: &str| derived.eval(name, &inputs).unwrap();
+        let ev = |id: FunctionId| derived.eval(id, &inputs).unwrap();
         let name = format!("{} (trial {trial})", path.display());
         let tau = robot.inverse_dynamics(&q, &qd, &u);
         close(
-            &ev("inverse_dynamics"),
+            &ev(FunctionId::InverseDynamics),
             tau.as_slice(),
             &format!("{name} inverse_dynamics"),
         );
         let d = robot.mass_matrix(&q);
         close(
-            &ev("mass_matrix"),
+            &ev(FunctionId::MassMatrix),
             &col_major(&d),
             &format!("{name} mass_matrix"),
         );
         close(
-            &ev("coriolis"),
+            &ev(FunctionId::Coriolis),
             robot.coriolis(&q, &qd).as_slice(),
             &format!("{name} coriolis"),
         );
         close(
-            &ev("gravity"),
+            &ev(FunctionId::Gravity),
             robot.gravity_torque(&q).as_slice(),
             &format!("{name} gravity"),
         );
-        let y = ev("regressor");
-        let known = ev("known");
+        let y = ev(FunctionId::Regressor);
+        let known = ev(FunctionId::Known);
         let y_l: Vec<f64> = matvec(&y, n, &lambda)
             .iter()
             .zip(&known)
@@ -209,16 +209,20 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
             .collect();
         close(&y_l, tau.as_slice(), &format!("{name} regressor·λ + known"));
         // The parts.
-        let parts: Vec<f64> = ["regressor_mass", "regressor_coriolis", "regressor_gravity"]
-            .iter()
-            .map(|f| ev(f))
-            .fold(vec![0.0; n * p], |acc, m| {
-                acc.iter().zip(&m).map(|(a, b)| a + b).collect()
-            });
+        let parts: Vec<f64> = [
+            FunctionId::RegressorMass,
+            FunctionId::RegressorCoriolis,
+            FunctionId::RegressorGravity,
+        ]
+        .into_iter()
+        .map(ev)
+        .fold(vec![0.0; n * p], |acc, m| {
+            acc.iter().zip(&m).map(|(a, b)| a + b).collect()
+        });
         close(&parts, &y, &format!("{name} parts sum to the regressor"));
         // Christoffel: C q̇ = Coriolis part; Slotine–Li identity.
-        let cm = ev("coriolis_matrix");
-        let friction = ev("friction");
+        let cm = ev(FunctionId::CoriolisMatrix);
+        let friction = ev(FunctionId::Friction);
         let cqd: Vec<f64> = matvec(&cm, n, &qd)
             .iter()
             .zip(&friction)
@@ -229,8 +233,8 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
             robot.coriolis(&q, &qd).as_slice(),
             &format!("{name} coriolis_matrix·q̇ + friction"),
         );
-        let ysl = ev("regressor_slotine_li");
-        let ksl = ev("known_slotine_li");
+        let ysl = ev(FunctionId::RegressorSlotineLi);
+        let ksl = ev(FunctionId::KnownSlotineLi);
         let lhs: Vec<f64> = matvec(&ysl, n, &lambda)
             .iter()
             .zip(&ksl)
@@ -248,7 +252,7 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
             let r = pose.rotation.to_rotation_matrix();
             let mut want: Vec<f64> = r.matrix().as_slice().to_vec();
             want.extend(pose.translation.vector.iter());
-            close(&ev("tip_pose"), &want, &format!("{name} tip_pose"));
+            close(&ev(FunctionId::TipPose), &want, &format!("{name} tip_pose"));
             let j = robot.frame_jacobian(&q, tip_name).unwrap();
             let rb = base_rot.rotation.to_rotation_matrix().matrix().transpose();
             let mut jb = j.clone();
@@ -259,7 +263,7 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
                 jb.fixed_view_mut::<3, 1>(3, c).copy_from(&ang);
             }
             close(
-                &ev("tip_jacobian"),
+                &ev(FunctionId::TipJacobian),
                 &col_major(&jb),
                 &format!("{name} tip_jacobian"),
             );
@@ -270,7 +274,7 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
             let ang = rb * acc.fixed_rows::<3>(3);
             let want: Vec<f64> = lin.iter().chain(ang.iter()).copied().collect();
             close(
-                &ev("tip_jacobian_dot_qd"),
+                &ev(FunctionId::TipJacobianDotQd),
                 &want,
                 &format!("{name} tip_jacobian_dot_qd"),
             );
@@ -355,7 +359,7 @@ fn at_nominal(path: &std::path::Path) -> (Derived, Vec<f64>) {
     let symbols = spec.nominal_symbols();
     let lambda = derived
         .eval(
-            "lambda_from_symbols",
+            FunctionId::LambdaFromSymbols,
             &Inputs {
                 symbols: &symbols,
                 ..Default::default()
@@ -381,7 +385,7 @@ fn coriolis_matrix_is_the_christoffel_one() {
         let c_at = |derived: &Derived, v: &[f64]| {
             derived
                 .eval(
-                    "coriolis_matrix",
+                    FunctionId::CoriolisMatrix,
                     &Inputs {
                         q: &q,
                         qd: v,
@@ -398,7 +402,11 @@ fn coriolis_matrix_is_the_christoffel_one() {
             &matvec(&cy, n, &x),
             &format!("{name}: C(q, x)y = C(q, y)x"),
         );
-        let d_nodes = derived.function("mass_matrix").unwrap().outputs.clone();
+        let d_nodes = derived
+            .function(FunctionId::MassMatrix)
+            .unwrap()
+            .outputs
+            .clone();
         let mut d_dot = vec![0.0; n * n];
         for (k, x_k) in x.iter().enumerate() {
             let mut memo = std::collections::HashMap::new();
@@ -452,15 +460,15 @@ fn single_precision_stays_close_to_double() {
                 ..Default::default()
             };
             for function in [
-                "inverse_dynamics",
-                "mass_matrix",
-                "coriolis",
-                "coriolis_matrix",
-                "gravity",
-                "regressor",
-                "regressor_slotine_li",
-                "tip_pose",
-                "tip_jacobian",
+                FunctionId::InverseDynamics,
+                FunctionId::MassMatrix,
+                FunctionId::Coriolis,
+                FunctionId::CoriolisMatrix,
+                FunctionId::Gravity,
+                FunctionId::Regressor,
+                FunctionId::RegressorSlotineLi,
+                FunctionId::TipPose,
+                FunctionId::TipJacobian,
             ] {
                 let double = derived.eval(function, &inputs).unwrap();
                 let single = derived.eval_f32(function, &inputs).unwrap();
@@ -471,7 +479,7 @@ fn single_precision_stays_close_to_double() {
                     .fold(0.0f64, |m, (d, s)| m.max((d - f64::from(*s)).abs()));
                 assert!(
                     error <= BOUND * scale.max(1e-12),
-                    "{name} {function}: f32 error {error:e} against scale {scale:e}"
+                    "{name} {function:?}: f32 error {error:e} against scale {scale:e}"
                 );
             }
         }

@@ -10,7 +10,7 @@
 
 mod print;
 
-use crate::derive::{Derived, Function};
+use crate::derive::{Derived, Function, FunctionId};
 use crate::expr::{OpCount, Var};
 use dynreg::{Axis, InertiaEntry, ParamKind};
 use proc_macro2::{Literal, TokenStream};
@@ -74,94 +74,94 @@ enum Ret {
 }
 
 struct Signature {
-    name: &'static str,
+    id: FunctionId,
     args: &'static [Arg],
     doc: &'static str,
 }
 
 const SIGNATURES: &[Signature] = &[
     Signature {
-        name: "inverse_dynamics",
+        id: FunctionId::InverseDynamics,
         args: &[Arg::Q, Arg::Qd, Arg::U("qdd"), Arg::Lambda],
         doc: "",
     },
     Signature {
-        name: "mass_matrix",
+        id: FunctionId::MassMatrix,
         args: &[Arg::Q, Arg::Lambda],
         doc: "",
     },
     Signature {
-        name: "coriolis",
+        id: FunctionId::Coriolis,
         args: &[Arg::Q, Arg::Qd, Arg::Lambda],
         doc: "",
     },
     Signature {
-        name: "coriolis_matrix",
+        id: FunctionId::CoriolisMatrix,
         args: &[Arg::Q, Arg::Qd, Arg::Lambda],
         doc: "",
     },
     Signature {
-        name: "gravity",
+        id: FunctionId::Gravity,
         args: &[Arg::Q, Arg::Lambda],
         doc: "",
     },
     Signature {
-        name: "friction",
+        id: FunctionId::Friction,
         args: &[Arg::Qd, Arg::Lambda],
         doc: "Joint friction F(q̇; λ) = viscous·q̇ + coulomb·sign(q̇), sign(0) = 0 (part of `coriolis`).",
     },
     Signature {
-        name: "regressor_mass",
+        id: FunctionId::RegressorMass,
         args: &[Arg::Q, Arg::U("u")],
         doc: "",
     },
     Signature {
-        name: "regressor_coriolis",
+        id: FunctionId::RegressorCoriolis,
         args: &[Arg::Q, Arg::Qd],
         doc: "",
     },
     Signature {
-        name: "regressor_gravity",
+        id: FunctionId::RegressorGravity,
         args: &[Arg::Q],
         doc: "",
     },
     Signature {
-        name: "regressor",
+        id: FunctionId::Regressor,
         args: &[Arg::Q, Arg::Qd, Arg::U("u")],
         doc: "",
     },
     Signature {
-        name: "known",
+        id: FunctionId::Known,
         args: &[Arg::Q, Arg::Qd, Arg::U("u")],
         doc: "",
     },
     Signature {
-        name: "regressor_slotine_li",
+        id: FunctionId::RegressorSlotineLi,
         args: &[Arg::Q, Arg::Qd, Arg::QdR, Arg::QddR],
         doc: "",
     },
     Signature {
-        name: "known_slotine_li",
+        id: FunctionId::KnownSlotineLi,
         args: &[Arg::Q, Arg::Qd, Arg::QdR, Arg::QddR],
         doc: "",
     },
     Signature {
-        name: "tip_pose",
+        id: FunctionId::TipPose,
         args: &[Arg::Q],
         doc: "",
     },
     Signature {
-        name: "tip_jacobian",
+        id: FunctionId::TipJacobian,
         args: &[Arg::Q],
         doc: "",
     },
     Signature {
-        name: "tip_jacobian_dot_qd",
+        id: FunctionId::TipJacobianDotQd,
         args: &[Arg::Q, Arg::Qd],
         doc: "",
     },
     Signature {
-        name: "lambda_from_symbols",
+        id: FunctionId::LambdaFromSymbols,
         args: &[Arg::Symbols],
         doc: "",
     },
@@ -181,8 +181,8 @@ fn arg_of(var: Var, sig: &Signature) -> Option<(Arg, u16)> {
 }
 
 fn ret_of(f: &Function) -> Ret {
-    match f.name {
-        "tip_pose" => Ret::Pose,
+    match f.id {
+        FunctionId::TipPose => Ret::Pose,
         _ if f.cols == 1 => Ret::Vector(f.rows),
         _ => Ret::Matrix(f.rows, f.cols),
     }
@@ -198,29 +198,20 @@ enum Precision {
 
 impl Precision {
     /// Vector type of `n` entries, as tokens and as text (for constructor paths).
-    fn vector(self, n: usize) -> (TokenStream, String) {
+    /// Vector type of `n` entries.
+    fn vector(self, n: usize) -> TokenStream {
+        let n = size(n);
         match self {
-            Precision::F64 => (
-                quote!(::dynreg::Vector<#n>),
-                format!("::dynreg::Vector::<{n}>"),
-            ),
-            Precision::F32 => (
-                quote!(::dynreg::nalgebra::SVector<f32, #n>),
-                format!("::dynreg::nalgebra::SVector::<f32, {n}>"),
-            ),
+            Precision::F64 => quote!(::dynreg::Vector<#n>),
+            Precision::F32 => quote!(::dynreg::nalgebra::SVector<f32, #n>),
         }
     }
 
-    fn matrix(self, r: usize, c: usize) -> (TokenStream, String) {
+    fn matrix(self, r: usize, c: usize) -> TokenStream {
+        let (r, c) = (size(r), size(c));
         match self {
-            Precision::F64 => (
-                quote!(::dynreg::Matrix<#r, #c>),
-                format!("::dynreg::Matrix::<{r}, {c}>"),
-            ),
-            Precision::F32 => (
-                quote!(::dynreg::nalgebra::SMatrix<f32, #r, #c>),
-                format!("::dynreg::nalgebra::SMatrix::<f32, {r}, {c}>"),
-            ),
+            Precision::F64 => quote!(::dynreg::Matrix<#r, #c>),
+            Precision::F32 => quote!(::dynreg::nalgebra::SMatrix<f32, #r, #c>),
         }
     }
 
@@ -232,10 +223,15 @@ impl Precision {
     }
 }
 
+/// A size as generated code writes it: `2`, not `2usize`.
+fn size(n: usize) -> Literal {
+    Literal::usize_unsuffixed(n)
+}
+
 fn ret_type(ret: &Ret, precision: Precision) -> TokenStream {
     match ret {
-        Ret::Vector(n) => precision.vector(*n).0,
-        Ret::Matrix(r, c) => precision.matrix(*r, *c).0,
+        Ret::Vector(n) => precision.vector(*n),
+        Ret::Matrix(r, c) => precision.matrix(*r, *c),
         Ret::Pose => match precision {
             Precision::F64 => quote!(::dynreg::nalgebra::Isometry3<f64>),
             Precision::F32 => quote!(::dynreg::nalgebra::Isometry3<f32>),
@@ -362,20 +358,15 @@ fn emit_function(
     let outputs: Vec<String> = f.outputs.iter().map(|&o| body.output(o)).collect();
     let ret = ret_of(f);
     match ret {
-        Ret::Vector(n) => code.push_str(&format!(
-            "{}::from_array_storage(::dynreg::nalgebra::ArrayStorage([[{}]]))",
-            precision.vector(n).1,
+        Ret::Vector(_) => code.push_str(&format!(
+            "::dynreg::math::columns([[{}]])",
             outputs.join(", ")
         )),
         Ret::Matrix(r, c) => {
             let cols: Vec<String> = (0..c)
                 .map(|j| format!("[{}]", outputs[j * r..(j + 1) * r].join(", ")))
                 .collect();
-            code.push_str(&format!(
-                "{}::from_array_storage(::dynreg::nalgebra::ArrayStorage([{}]))",
-                precision.matrix(r, c).1,
-                cols.join(", ")
-            ));
+            code.push_str(&format!("::dynreg::math::columns([{}])", cols.join(", ")));
         }
         Ret::Pose => {
             // outputs: rotation column-major (9), then translation (3).
@@ -402,38 +393,38 @@ fn emit_function(
     }
     let body_tokens: TokenStream = format!("{{\n{code}\n}}")
         .parse()
-        .map_err(|e| format!("generated body of {} does not lex: {e}", f.name))?;
+        .map_err(|e| format!("generated body of {} does not lex: {e}", f.id.name()))?;
     let fn_name = match precision {
-        Precision::F64 => format_ident!("{}", f.name),
-        Precision::F32 => format_ident!("{}_f32", f.name),
+        Precision::F64 => format_ident!("{}", f.id.name()),
+        Precision::F32 => format_ident!("{}_f32", f.id.name()),
     };
     let ret_ty = ret_type(&ret, precision);
     let params_tokens: Vec<TokenStream> = params
         .iter()
         .map(|(name, size)| {
             let ident = format_ident!("{}", name);
-            let ty = precision.vector(*size).0;
+            let ty = precision.vector(*size);
             quote!(#ident: &#ty)
         })
         .collect();
     let fused = body.fused();
     let counts = format!(
-        "Cost: {} multiplications, {} additions, {} negations; {fused} multiply–add pairs \
+        " Cost: {} multiplications, {} additions, {} negations; {fused} multiply–add pairs \
          through `mul_add` (fused where the target has FMA).",
         count.mul, count.add, count.neg
     );
     let doc = match (precision, sig.doc.is_empty()) {
         (Precision::F32, _) => {
             let what = format!(
-                "`{}` in single precision (trigonometry through `sincosf`), for targets \
+                " `{}` in single precision (trigonometry through `sincosf`), for targets \
                  without fast f64.",
-                f.name
+                f.id.name()
             );
             quote!(#[doc = #what] #[doc = ""] #[doc = #counts])
         }
         (Precision::F64, true) => quote!(#[doc = #counts]),
         (Precision::F64, false) => {
-            let d = sig.doc;
+            let d = format!(" {}", sig.doc);
             quote!(#[doc = #d] #[doc = ""] #[doc = #counts])
         }
     };
@@ -538,37 +529,26 @@ impl Default for EmitOptions {
 }
 
 /// Operation counts of every generated function, in emission order (what the header prints).
-pub fn op_counts(d: &Derived) -> Vec<(&'static str, OpCount)> {
+pub fn op_counts(d: &Derived) -> Vec<(FunctionId, OpCount)> {
     SIGNATURES
         .iter()
         .filter_map(|sig| {
-            d.function(sig.name)
-                .map(|f| (sig.name, d.graph.op_count(&f.outputs)))
+            d.function(sig.id)
+                .map(|f| (sig.id, d.graph.op_count(&f.outputs)))
         })
         .collect()
 }
 
-/// The whole generated file, with the default [`EmitOptions`].
-pub fn emit(
-    d: &Derived,
-    spec_name: &str,
-    type_name: &str,
-    provenance: &Provenance,
-) -> Result<String, String> {
-    emit_with(d, spec_name, type_name, provenance, EmitOptions::default())
-}
-
 /// The whole generated file.
-pub fn emit_with(
+pub fn emit(
     d: &Derived,
     spec_name: &str,
     type_name: &str,
     provenance: &Provenance,
     options: EmitOptions,
 ) -> Result<String, String> {
-    let n = d.n();
-    let p = d.p();
-    let s = d.symbol_names.len();
+    let (n, p, s) = (d.n(), d.p(), d.symbol_names.len());
+    let (n_lit, p_lit, s_lit) = (size(n), size(p), size(s));
     let ty = format_ident!("{}", type_name);
     let name_lit = Literal::string(spec_name);
     let joint_lits: Vec<Literal> = d.joint_names.iter().map(|x| Literal::string(x)).collect();
@@ -605,66 +585,77 @@ pub fn emit_with(
     let mut counts = Vec::new();
     for sig in SIGNATURES {
         let f = d
-            .function(sig.name)
-            .ok_or_else(|| format!("internal: function {} was not derived", sig.name))?;
-        let public = sig.name == "friction";
+            .function(sig.id)
+            .ok_or_else(|| format!("internal: function {} was not derived", sig.id.name()))?;
+        let public = sig.id == FunctionId::Friction;
         let e = emit_function(d, f, sig, public, Precision::F64)?;
-        counts.push((sig.name, e.count, e.fused));
-        if options.f32 && sig.name != "lambda_from_symbols" {
+        counts.push((sig.id.name(), e.count, e.fused));
+        if options.f32 && sig.id != FunctionId::LambdaFromSymbols {
             single_fns.push(emit_function(d, f, sig, true, Precision::F32)?.tokens);
         }
-        match sig.name {
-            "friction" => inherent_fns.push(e.tokens),
-            "lambda_from_symbols" => symbol_fns.push(e.tokens),
+        match sig.id {
+            FunctionId::Friction => inherent_fns.push(e.tokens),
+            FunctionId::LambdaFromSymbols => symbol_fns.push(e.tokens),
             _ => trait_fns.push(e.tokens),
         }
     }
     let struct_doc = format!(
-        "The generated model of robot {spec_name:?}: {n} joints, {p} parameters λ ({}), {s} physical symbols.",
+        " The generated model of robot {spec_name:?}: {n} joints, {p} parameters λ ({}), {s} physical symbols.",
         if d.direct {
             "inverse dynamics by Newton–Euler on λ"
         } else {
             "λ-evaluated functions contract the regressor with λ"
         }
     );
+    let allow = quote!(#[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::similar_names)]);
+    let single = (!single_fns.is_empty()).then(|| {
+        quote! {
+            /// The functions of the model in single precision.
+            #allow
+            impl #ty {
+                #(#single_fns)*
+            }
+        }
+    });
     let file = quote! {
         #[doc = #struct_doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
         pub struct #ty;
 
-        #[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::similar_names)]
+        #allow
         impl #ty {
             /// Number of degrees of freedom N.
-            pub const DOF: usize = #n;
+            pub const DOF: usize = #n_lit;
             /// Number of parameters P (entries of λ).
-            pub const NUM_PARAMS: usize = #p;
+            pub const NUM_PARAMS: usize = #p_lit;
             /// Number of physical symbols S.
-            pub const NUM_SYMBOLS: usize = #s;
+            pub const NUM_SYMBOLS: usize = #s_lit;
             /// Gravity in the base frame (m/s²).
             pub const GRAVITY: [f64; 3] = [#(#gravity),*];
             #(#inherent_fns)*
-            #(#single_fns)*
         }
 
-        #[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::similar_names)]
-        impl ::dynreg::Manipulator<#n, #p> for #ty {
+        #allow
+        impl ::dynreg::Manipulator<#n_lit, #p_lit> for #ty {
             const NAME: &'static str = #name_lit;
-            const JOINT_NAMES: [&'static str; #n] = [#(#joint_lits),*];
-            const PARAM_NAMES: [&'static str; #p] = [#(#param_lits),*];
-            const PARAM_KINDS: [::dynreg::ParamKind; #p] = {
+            const JOINT_NAMES: [&'static str; #n_lit] = [#(#joint_lits),*];
+            const PARAM_NAMES: [&'static str; #p_lit] = [#(#param_lits),*];
+            const PARAM_KINDS: [::dynreg::ParamKind; #p_lit] = {
                 use ::dynreg::{#(#kind_scopes),*};
                 [#(#param_kinds),*]
             };
-            const NOMINAL: [f64; #p] = [#(#nominal),*];
+            const NOMINAL: [f64; #p_lit] = [#(#nominal),*];
             #(#trait_fns)*
         }
 
         #[allow(clippy::approx_constant, clippy::unreadable_literal)]
-        impl ::dynreg::PhysicalParameters<#s, #p> for #ty {
-            const SYMBOL_NAMES: [&'static str; #s] = [#(#symbol_lits),*];
-            const SYMBOL_NOMINAL: [f64; #s] = [#(#symbol_nominal),*];
+        impl ::dynreg::PhysicalParameters<#s_lit, #p_lit> for #ty {
+            const SYMBOL_NAMES: [&'static str; #s_lit] = [#(#symbol_lits),*];
+            const SYMBOL_NOMINAL: [f64; #s_lit] = [#(#symbol_nominal),*];
             #(#symbol_fns)*
         }
+
+        #single
     };
     let parsed: syn::File =
         syn::parse2(file).map_err(|e| format!("internal: generated code does not parse: {e}"))?;
@@ -685,6 +676,19 @@ pub fn emit_with(
     header.push_str(&format!(
         "// N = {n} joints, P = {p} parameters, S = {s} symbols\n"
     ));
+    // Which input l_k of the λ-evaluated functions is which entry of λ.
+    let mut line = "// lambda:".to_string();
+    for (k, name) in d.param_names.iter().enumerate() {
+        let entry = format!(" l_{k} = {name:?}{}", if k + 1 < p { "," } else { "" });
+        if line.len() + entry.len() > 100 && line.len() > "// lambda:".len() {
+            header.push_str(&line);
+            header.push('\n');
+            line = "//        ".to_string();
+        }
+        line.push_str(&entry);
+    }
+    header.push_str(&line);
+    header.push('\n');
     header.push_str(
         "// operations per call (multiplications / additions / negations / multiply-adds):\n",
     );

@@ -51,6 +51,7 @@ pub enum Node {
 /// Operation counts of a set of outputs, each shared node counted once.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct OpCount {
+    /// Multiplications.
     pub mul: usize,
     /// Additions and subtractions.
     pub add: usize,

@@ -9,4 +9,4 @@ pub mod opt;
 pub mod poly;
 
 pub use graph::{Graph, Node, NodeId, OpCount, Var};
-pub use poly::{Monomial, NumPoly, Poly, monomial_name, monomial_product};
+pub use poly::{Monomial, NumPoly, Poly, monomial_name};

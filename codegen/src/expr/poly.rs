@@ -57,10 +57,12 @@ pub fn monomial_value(monomial: &Monomial, values: &[f64]) -> f64 {
 /// A polynomial with numeric coefficients (what a spec expression denotes).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct NumPoly {
+    /// Coefficient of each monomial; no zero coefficient is stored.
     pub terms: BTreeMap<Monomial, f64>,
 }
 
 impl NumPoly {
+    /// The constant polynomial.
     pub fn constant(value: f64) -> Self {
         let mut terms = BTreeMap::new();
         if value != 0.0 {
@@ -69,6 +71,7 @@ impl NumPoly {
         Self { terms }
     }
 
+    /// The polynomial of symbol `index` alone.
     pub fn symbol(index: u16) -> Self {
         let mut terms = BTreeMap::new();
         terms.insert(vec![(index, 1)], 1.0);
@@ -84,6 +87,7 @@ impl NumPoly {
         }
     }
 
+    /// The sum.
     pub fn add(&self, other: &Self) -> Self {
         let mut terms = self.terms.clone();
         for (m, c) in &other.terms {
@@ -93,6 +97,7 @@ impl NumPoly {
         Self { terms }
     }
 
+    /// Every coefficient times `k`.
     pub fn scale(&self, k: f64) -> Self {
         let mut terms: BTreeMap<Monomial, f64> =
             self.terms.iter().map(|(m, c)| (m.clone(), c * k)).collect();
@@ -100,6 +105,7 @@ impl NumPoly {
         Self { terms }
     }
 
+    /// The product.
     pub fn mul(&self, other: &Self) -> Self {
         let mut terms = BTreeMap::new();
         for (ma, ca) in &self.terms {
@@ -111,6 +117,7 @@ impl NumPoly {
         Self { terms }
     }
 
+    /// The value at the given symbol values (in symbol order).
     pub fn eval(&self, values: &[f64]) -> f64 {
         self.terms
             .iter()

@@ -31,6 +31,7 @@ pub fn skew(v: &Vector3<f64>) -> Matrix3<f64> {
 /// [m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] (Pinocchio's `toDynamicParameters` order).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StandardParams {
+    /// Mass m.
     pub mass: f64,
     /// First moment m·c.
     pub first_moment: Vector3<f64>,
@@ -73,6 +74,7 @@ impl StandardParams {
         }
     }
 
+    /// The parameters of the two bodies together (both about the same frame).
     pub fn add(&self, other: &Self) -> Self {
         StandardParams {
             mass: self.mass + other.mass,
@@ -99,6 +101,7 @@ impl StandardParams {
         ]
     }
 
+    /// The inverse of [`StandardParams::to_array`].
     pub fn from_array(a: [f64; 10]) -> Self {
         StandardParams {
             mass: a[0],

@@ -56,48 +56,70 @@
 /// An origin as URDF writes it: translation xyz, then fixed-axis roll-pitch-yaw.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Origin {
+    /// Translation (m).
     pub xyz: [f64; 3],
+    /// Roll, pitch, yaw (rad): R = Rz(yaw)·Ry(pitch)·Rx(roll).
     pub rpy: [f64; 3],
 }
 
 /// A link's `<inertial>` as URDF writes it (inertia about the COM, in the inertial frame).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertial {
+    /// The COM frame in the link frame.
     pub origin: Origin,
+    /// Mass (kg).
     pub mass: f64,
+    /// Inertia about the COM, in the COM frame (kg·m²).
     pub ixx: f64,
+    /// Inertia about the COM, in the COM frame (kg·m²).
     pub ixy: f64,
+    /// Inertia about the COM, in the COM frame (kg·m²).
     pub ixz: f64,
+    /// Inertia about the COM, in the COM frame (kg·m²).
     pub iyy: f64,
+    /// Inertia about the COM, in the COM frame (kg·m²).
     pub iyz: f64,
+    /// Inertia about the COM, in the COM frame (kg·m²).
     pub izz: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// The joint types the dynamics support.
 pub enum JointKind {
+    /// Rigid: its child is merged into the parent body.
     Fixed,
+    /// Rotation about the axis.
     Revolute,
     /// A revolute joint without limits; one angle (never Pinocchio's cos/sin pair).
     Continuous,
+    /// Translation along the axis.
     Prismatic,
 }
 
 impl JointKind {
+    /// Whether the joint is a degree of freedom.
     pub fn is_moving(self) -> bool {
         !matches!(self, JointKind::Fixed)
     }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
+/// A joint's `<limit>`.
 pub struct Limit {
+    /// Lower position limit (rad or m).
     pub lower: f64,
+    /// Upper position limit (rad or m).
     pub upper: f64,
+    /// Effort limit (N·m or N).
     pub effort: f64,
+    /// Velocity limit (rad/s or m/s).
     pub velocity: f64,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A URDF link.
 pub struct Link {
+    /// Its name in the URDF.
     pub name: String,
     /// `None` for a link without `<inertial>` (massless).
     pub inertial: Option<Inertial>,
@@ -111,8 +133,11 @@ pub struct Link {
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A URDF joint.
 pub struct Joint {
+    /// Its name in the URDF.
     pub name: String,
+    /// Fixed, revolute (continuous included) or prismatic.
     pub kind: JointKind,
     /// Index into `Model::links`.
     pub parent: usize,
@@ -122,6 +147,7 @@ pub struct Joint {
     pub origin: Origin,
     /// Unit axis in the joint frame (normalized from the URDF; (1,0,0) for fixed joints).
     pub axis: [f64; 3],
+    /// `<limit>`, when the URDF gives one.
     pub limit: Option<Limit>,
     /// `<dynamics damping>`: viscous friction coefficient (0 when absent).
     pub damping: f64,
@@ -134,10 +160,12 @@ pub struct Joint {
 /// A warning about suspicious but legal input.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Warning {
+    /// What is suspicious, naming the element.
     pub message: String,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// The validated kinematic tree of a URDF (see the module docs for its invariants).
 pub struct Model {
     /// `<robot name>`.
     pub name: String,
@@ -149,6 +177,7 @@ pub struct Model {
     pub joints: Vec<Joint>,
     /// `dofs[i]` is the index into `joints` of the i-th moving joint.
     pub dofs: Vec<usize>,
+    /// Legal but suspicious input found while reading and validating.
     pub warnings: Vec<Warning>,
 }
 

@@ -57,10 +57,15 @@ pub fn link_jacobian(tree: &Tree, q: &[f64], link: usize) -> DMatrix<f64> {
 /// angular velocity and acceleration.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BodyMotion {
+    /// Origin position in the world frame.
     pub position: Vector3<f64>,
+    /// Origin velocity in the world frame.
     pub velocity: Vector3<f64>,
+    /// Origin acceleration in the world frame.
     pub acceleration: Vector3<f64>,
+    /// Angular velocity in the world frame.
     pub omega: Vector3<f64>,
+    /// Angular acceleration in the world frame.
     pub alpha: Vector3<f64>,
 }
 

@@ -38,7 +38,12 @@ pub enum NumericError {
     InvalidModel(String),
     /// No link has this name.
     #[error("unknown frame `{name}` (links: {known})")]
-    UnknownFrame { name: String, known: String },
+    UnknownFrame {
+        /// The name asked for.
+        name: String,
+        /// The names there are.
+        known: String,
+    },
     /// A parameter, gravity or extras value of the wrong size or not finite.
     #[error("{0}")]
     InvalidValue(String),

@@ -13,22 +13,28 @@ use std::ops::{Add, AddAssign, Mul, Neg, Sub};
 /// A spatial motion vector (ω, v): angular velocity and the velocity of the point at the origin.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Motion {
+    /// Angular part ω.
     pub angular: Vector3<f64>,
+    /// Linear part v.
     pub linear: Vector3<f64>,
 }
 
 /// A spatial force vector (n, f): moment about the origin and force.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Force {
+    /// Torque part n.
     pub angular: Vector3<f64>,
+    /// Force part f.
     pub linear: Vector3<f64>,
 }
 
 impl Motion {
+    /// From its angular and linear parts.
     pub fn new(angular: Vector3<f64>, linear: Vector3<f64>) -> Self {
         Motion { angular, linear }
     }
 
+    /// The zero vector.
     pub fn zero() -> Self {
         Self::default()
     }
@@ -57,10 +63,12 @@ impl Motion {
 }
 
 impl Force {
+    /// From its torque and force parts.
     pub fn new(angular: Vector3<f64>, linear: Vector3<f64>) -> Self {
         Force { angular, linear }
     }
 
+    /// The zero vector.
     pub fn zero() -> Self {
         Self::default()
     }

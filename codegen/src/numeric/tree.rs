@@ -30,6 +30,7 @@ pub struct TreeJoint {
     pub placement: Isometry3<f64>,
     /// Unit axis in the joint frame (equal in the child frame, since the motion keeps it).
     pub axis: Vector3<f64>,
+    /// How the joint moves.
     pub kind: MotionKind,
 }
 
@@ -45,7 +46,9 @@ pub struct TreeLink {
 /// The moving bodies in joint order, parents before children, and every link.
 #[derive(Clone, Debug)]
 pub struct Tree {
+    /// Joints in the model's order.
     pub joints: Vec<TreeJoint>,
+    /// Links in the model's order.
     pub links: Vec<TreeLink>,
 }
 
@@ -154,6 +157,7 @@ impl Tree {
         Ok(Tree { joints, links })
     }
 
+    /// Number of degrees of freedom.
     pub fn dof(&self) -> usize {
         self.joints.len()
     }

@@ -106,10 +106,7 @@ pub fn transform_standard(s: [f64; 10], r: &Mat3, p: [f64; 3]) -> [f64; 10] {
 
 /// Standard parameters of each moving body (all links rigidly attached, about the body frame) at
 /// the URDF's values.
-pub(crate) fn nominal_body_standard(
-    model: &Model,
-    _joints: &[super::JointValues],
-) -> Vec<[f64; 10]> {
+pub(crate) fn nominal_body_standard(model: &Model) -> Vec<[f64; 10]> {
     let identity: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     let mut frame: Vec<(Mat3, [f64; 3])> = vec![(identity, [0.0; 3]); model.links.len()];
     let mut bodies = vec![[0.0; 10]; model.dofs.len()];

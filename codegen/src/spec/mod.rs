@@ -41,12 +41,14 @@ pub struct Error {
 }
 
 impl Error {
+    /// An error with this message.
     pub fn new(message: impl Into<String>) -> Self {
         Self {
             message: message.into(),
         }
     }
 
+    /// The message.
     pub fn message(&self) -> &str {
         &self.message
     }
@@ -171,7 +173,9 @@ enum BoundValue {
 /// A physical symbol of the spec.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Symbol {
+    /// Its name (`link2.mass`, or a `[[symbol]]`'s own).
     pub name: String,
+    /// Its nominal value.
     pub nominal: f64,
     /// What the symbol is physically (the kind of λ entry it is alone).
     pub kind: ParamKind,
@@ -183,8 +187,11 @@ pub struct Symbol {
 /// An `<inertial>` whose values are polynomials in the symbols (the rotation stays numeric).
 #[derive(Clone, Debug, PartialEq)]
 pub struct InertialPoly {
+    /// Mass.
     pub mass: NumPoly,
+    /// COM in the link frame.
     pub com: [NumPoly; 3],
+    /// Rotation of the inertia frame (numeric; symbolic angles are folded into `inertia`).
     pub rpy: [f64; 3],
     /// ixx, ixy, ixz, iyy, iyz, izz about the COM in the inertial frame.
     pub inertia: [NumPoly; 6],
@@ -193,32 +200,45 @@ pub struct InertialPoly {
 // A handful per spec, built once: the size of the variants does not matter.
 #[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
+/// The inertial description of one link.
 pub enum LinkInertia {
+    /// No `<inertial>` (or merged into a standard body).
     Massless,
+    /// The URDF fields, some of them polynomials in the symbols.
     Urdf(InertialPoly),
     /// The 10 standard parameters about the link frame.
     Standard(Box<[NumPoly; 10]>),
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// One joint's origin, friction and armature, as polynomials in the symbols.
 pub struct JointValues {
+    /// Origin translation.
     pub xyz: [NumPoly; 3],
     /// Roll, pitch, yaw; for an angle bound through its sine and cosine, its nominal value.
     pub rpy: [f64; 3],
     /// (sin, cos) of each origin angle bound to symbols; `None` for a numeric one.
     pub rpy_sin_cos: [Option<(NumPoly, NumPoly)>; 3],
+    /// Viscous friction coefficient.
     pub viscous: NumPoly,
+    /// Coulomb friction.
     pub coulomb: NumPoly,
+    /// Rotor inertia.
     pub armature: NumPoly,
 }
 
 #[derive(Clone, Debug, PartialEq)]
+/// A `[[payload]]`: a rigid body fixed to a link.
 pub struct Payload {
+    /// Its name (not a link's).
     pub name: String,
     /// Index into `Model::links`.
     pub link: usize,
+    /// Origin translation in the link frame.
     pub xyz: [NumPoly; 3],
+    /// Origin rotation in the link frame (numeric; symbolic angles are folded in).
     pub rpy: [f64; 3],
+    /// Its inertial values.
     pub inertial: InertialPoly,
 }
 
@@ -241,11 +261,13 @@ pub struct Spec {
     pub tip: usize,
     /// Gravity in the base frame.
     pub gravity: [f64; 3],
+    /// The physical symbols, in declaration order (see the module docs).
     pub symbols: Vec<Symbol>,
     /// Per model link.
     pub links: Vec<LinkInertia>,
     /// Per model joint.
     pub joints: Vec<JointValues>,
+    /// The payloads, in file order.
     pub payloads: Vec<Payload>,
 }
 
@@ -282,10 +304,12 @@ impl Spec {
         resolve(file, spec_path, urdf_path, model)
     }
 
+    /// The symbols' names, in order.
     pub fn symbol_names(&self) -> Vec<String> {
         self.symbols.iter().map(|s| s.name.clone()).collect()
     }
 
+    /// The symbols' nominal values, in order.
     pub fn nominal_symbols(&self) -> Vec<f64> {
         self.symbols.iter().map(|s| s.nominal).collect()
     }
@@ -637,7 +661,7 @@ fn resolve(
     }
 
     if file.standard_bodies {
-        let nominal_bodies = crate::spec::apply::nominal_body_standard(model, &joints);
+        let nominal_bodies = crate::spec::apply::nominal_body_standard(model);
         for (dof, &ji) in model.dofs.iter().enumerate() {
             let head = model.joints[ji].child;
             let head_name = model.links[head].name.clone();

@@ -11,7 +11,9 @@ use crate::expr::NumPoly;
 /// One of roll, pitch, yaw: a number, or (sin, cos) as polynomials in the symbols.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Angle {
+    /// A number (rad).
     Numeric(f64),
+    /// Sine and cosine as polynomials in the symbols.
     SinCos(NumPoly, NumPoly),
 }
 
