@@ -19,7 +19,9 @@ pub fn monomial_product(a: &Monomial, b: &Monomial) -> Monomial {
             out.push(b[j]);
             j += 1;
         } else {
-            out.push((a[i].0, a[i].1 + b[j].1));
+            // Saturates rather than wraps: an exponent that large is refused before emission
+            // (`spec::limits::check_derived`), and a saturated one stays above that limit.
+            out.push((a[i].0, a[i].1.saturating_add(b[j].1)));
             i += 1;
             j += 1;
         }
@@ -251,6 +253,13 @@ mod tests {
         ];
         all.sort();
         assert_eq!(all, vec![Vec::new(), mass, mass_l, mass_l2, l]);
+    }
+
+    #[test]
+    fn exponents_saturate_instead_of_wrapping() {
+        let big: Monomial = vec![(0, 65_000)];
+        let more: Monomial = vec![(0, 1_000), (1, 2)];
+        assert_eq!(monomial_product(&big, &more), vec![(0, u16::MAX), (1, 2)]);
     }
 
     #[test]

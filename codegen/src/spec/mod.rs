@@ -19,6 +19,7 @@
 //!   triangle inequality.
 
 mod apply;
+pub mod limits;
 mod parse_expr;
 mod rotation;
 
@@ -250,8 +251,9 @@ impl Spec {
     /// Reads a spec file and the URDF it names.
     pub fn load(spec_path: &Path) -> Result<(Spec, Model), Error> {
         let shown = spec_path.display().to_string();
-        let text = std::fs::read_to_string(spec_path)
-            .map_err(|e| Error::new(format!("{shown}: cannot read spec file: {e}")))?;
+        let text =
+            crate::read::read_to_string_capped(spec_path, limits::MAX_SPEC_BYTES, "spec file")
+                .map_err(|e| Error::new(format!("{shown}: {e}")))?;
         let file: SpecFile = toml::from_str(&text)
             .map_err(|e| Error::new(format!("{shown}: {}", e.to_string().trim_end())))?;
         let dir = spec_path.parent().unwrap_or_else(|| Path::new(""));
@@ -303,6 +305,7 @@ impl Resolver<'_> {
         if self.symbols.iter().any(|s| s.name == name) {
             return Err(self.err(format!("symbol {name:?} is declared twice")));
         }
+        limits::check_symbol_count(self)?;
         let index = u16::try_from(self.symbols.len()).map_err(|_| self.err("too many symbols"))?;
         self.symbols.push(Symbol {
             name,
@@ -457,6 +460,7 @@ fn resolve(
         model,
         symbols: Vec::new(),
     };
+    limits::check_file(&file, &r)?;
 
     let default_name = match spec_path.file_stem().and_then(|s| s.to_str()) {
         Some("robot") | None => spec_path
@@ -734,6 +738,11 @@ fn resolve(
     }
 
     let mut used = vec![false; r.symbols.len()];
+    let mut budget = parse_expr::ExpansionBudget::default();
+    // Every symbol is declared before the binds: one index for all their expressions.
+    let symbol_index: std::collections::HashMap<String, u16> = (r.symbols.iter().enumerate())
+        .filter_map(|(i, s)| Some((s.name.clone(), u16::try_from(i).ok()?)))
+        .collect();
     // Angles bound through their sine and cosine, folded into the inertials after every bind.
     let mut link_angles: BTreeMap<(usize, usize), (NumPoly, NumPoly)> = BTreeMap::new();
     let mut payload_angles: BTreeMap<(usize, usize), (NumPoly, NumPoly)> = BTreeMap::new();
@@ -750,15 +759,10 @@ fn resolve(
             }
         };
         let context = format!("[[bind]] {kind} {target:?} field {:?}", bind.field);
-        let symbols = r.symbols.clone();
-        let lookup = |name: &str| {
-            symbols
-                .iter()
-                .position(|s| s.name == name)
-                .and_then(|i| u16::try_from(i).ok())
-        };
-        let parse = |text: &str, what: &str| {
-            parse_polynomial(text, &lookup).map_err(|e| r.err(format!("{context}: {what}: {e}")))
+        let lookup = |name: &str| symbol_index.get(name).copied();
+        let mut parse = |text: &str, what: &str| {
+            parse_expr::parse_polynomial_within(text, &lookup, &mut budget)
+                .map_err(|e| r.err(format!("{context}: {what}: {e}")))
         };
         let value = match (&bind.value, &bind.sin, &bind.cos) {
             (Some(v), None, None) => BoundValue::Poly(parse(v, "`value`")?),
@@ -940,6 +944,7 @@ fn resolve(
     }
 
     check_nominal(&r, &links, &joints, &payloads, &file.gravity)?;
+    limits::check_values(&r, &links, &joints, &payloads)?;
 
     Ok(Spec {
         spec_path: spec_path.to_path_buf(),

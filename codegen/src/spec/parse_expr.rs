@@ -1,26 +1,87 @@
 //! The spec's expression language: `+ - * /number ^integer`, parentheses, numbers, symbol names.
+//!
+//! Expressions are expanded into polynomials as they are parsed, within the bounds of
+//! `limits`: nesting depth, total degree, term count, the expansion work of the whole spec and
+//! the magnitude of every number and coefficient. Unary signs are read in a loop, so only
+//! parentheses nest.
 
+use super::limits::{
+    MAX_DEGREE, MAX_EXPANSION_WORK, MAX_EXPRESSION_DEPTH, MAX_MAGNITUDE, MAX_TERMS,
+    magnitude_problem,
+};
 use crate::expr::NumPoly;
+
+/// How many term-by-term products the expressions of one spec may still take to expand (see
+/// `limits::MAX_EXPANSION_WORK`).
+#[derive(Clone, Copy, Debug)]
+pub struct ExpansionBudget {
+    remaining: u64,
+}
+
+impl Default for ExpansionBudget {
+    fn default() -> Self {
+        Self {
+            remaining: MAX_EXPANSION_WORK,
+        }
+    }
+}
 
 /// Parses `text` into a polynomial over the symbols, resolving names with `lookup`.
 pub fn parse_polynomial(
     text: &str,
     lookup: &dyn Fn(&str) -> Option<u16>,
 ) -> Result<NumPoly, String> {
+    parse_polynomial_within(text, lookup, &mut ExpansionBudget::default())
+}
+
+/// [`parse_polynomial`], charging the expansion to `budget` (shared by one spec's expressions).
+pub fn parse_polynomial_within(
+    text: &str,
+    lookup: &dyn Fn(&str) -> Option<u16>,
+    budget: &mut ExpansionBudget,
+) -> Result<NumPoly, String> {
     let tokens = tokenize(text)?;
     let mut parser = Parser {
         tokens,
         pos: 0,
+        depth: 0,
         lookup,
+        budget,
     };
     let value = parser.sum()?;
     if parser.pos != parser.tokens.len() {
         return Err(format!(
-            "unexpected {} in expression {text:?}",
-            parser.describe()
+            "unexpected {} in expression {}",
+            parser.describe(),
+            shown(text)
         ));
     }
+    for c in value.terms.values() {
+        if let Some(problem) = magnitude_problem(*c) {
+            return Err(format!(
+                "a coefficient of the expanded expression: {problem}"
+            ));
+        }
+    }
     Ok(value)
+}
+
+/// The expression as messages quote it: escaped, and cut after 80 characters.
+fn shown(text: &str) -> String {
+    const SHOWN: usize = 80;
+    match text.char_indices().nth(SHOWN) {
+        Some((cut, _)) => format!("{:?}… ({} bytes)", &text[..cut], text.len()),
+        None => format!("{text:?}"),
+    }
+}
+
+/// Total degree: the largest sum of exponents of a term.
+fn degree(p: &NumPoly) -> u32 {
+    p.terms
+        .keys()
+        .map(|m| m.iter().map(|&(_, e)| u32::from(e)).sum::<u32>())
+        .max()
+        .unwrap_or(0)
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -61,7 +122,12 @@ fn tokenize(text: &str) -> Result<Vec<Token>, String> {
             let literal: String = chars[start..i].iter().collect();
             let value: f64 = literal
                 .parse()
-                .map_err(|_| format!("bad number {literal:?} in expression {text:?}"))?;
+                .map_err(|_| format!("bad number {literal:?} in expression {}", shown(text)))?;
+            if value > MAX_MAGNITUDE {
+                return Err(format!(
+                    "the number {literal:?} is beyond the limit of {MAX_MAGNITUDE:e} in magnitude"
+                ));
+            }
             tokens.push(Token::Number(value));
         } else if c.is_alphabetic() || c == '_' {
             let start = i;
@@ -72,7 +138,10 @@ fn tokenize(text: &str) -> Result<Vec<Token>, String> {
             }
             tokens.push(Token::Name(chars[start..i].iter().collect()));
         } else {
-            return Err(format!("unexpected character {c:?} in expression {text:?}"));
+            return Err(format!(
+                "unexpected character {c:?} in expression {}",
+                shown(text)
+            ));
         }
     }
     Ok(tokens)
@@ -81,7 +150,10 @@ fn tokenize(text: &str) -> Result<Vec<Token>, String> {
 struct Parser<'a> {
     tokens: Vec<Token>,
     pos: usize,
+    /// Open parentheses around the current position.
+    depth: usize,
     lookup: &'a dyn Fn(&str) -> Option<u16>,
+    budget: &'a mut ExpansionBudget,
 }
 
 impl Parser<'_> {
@@ -107,13 +179,54 @@ impl Parser<'_> {
         }
     }
 
+    /// `value += sign · other`, in place (a long sum stays linear).
+    fn accumulate(value: &mut NumPoly, other: NumPoly, sign: f64) -> Result<(), String> {
+        for (m, c) in other.terms {
+            *value.terms.entry(m).or_insert(0.0) += sign * c;
+        }
+        value.terms.retain(|_, c| *c != 0.0);
+        if value.terms.len() > MAX_TERMS {
+            return Err(format!(
+                "the expression expands to more than {MAX_TERMS} terms, the limit"
+            ));
+        }
+        Ok(())
+    }
+
+    /// `a · b`, within the degree, term and work limits.
+    fn multiply(&mut self, a: &NumPoly, b: &NumPoly) -> Result<NumPoly, String> {
+        let degree = degree(a) + degree(b);
+        if degree > MAX_DEGREE {
+            return Err(format!(
+                "the expression reaches degree {degree}, beyond the limit of {MAX_DEGREE}"
+            ));
+        }
+        let work = (a.terms.len() as u64).saturating_mul(b.terms.len() as u64);
+        if work > self.budget.remaining {
+            return Err(format!(
+                "expanding the spec's expressions takes more than {MAX_EXPANSION_WORK} \
+                 term products, the limit"
+            ));
+        }
+        self.budget.remaining -= work;
+        let product = a.mul(b);
+        if product.terms.len() > MAX_TERMS {
+            return Err(format!(
+                "the expression expands to more than {MAX_TERMS} terms, the limit"
+            ));
+        }
+        Ok(product)
+    }
+
     fn sum(&mut self) -> Result<NumPoly, String> {
         let mut value = self.product()?;
         loop {
             if self.eat('+') {
-                value = value.add(&self.product()?);
+                let term = self.product()?;
+                Self::accumulate(&mut value, term, 1.0)?;
             } else if self.eat('-') {
-                value = value.add(&self.product()?.scale(-1.0));
+                let term = self.product()?;
+                Self::accumulate(&mut value, term, -1.0)?;
             } else {
                 return Ok(value);
             }
@@ -124,7 +237,8 @@ impl Parser<'_> {
         let mut value = self.unary()?;
         loop {
             if self.eat('*') {
-                value = value.mul(&self.unary()?);
+                let factor = self.unary()?;
+                value = self.multiply(&value, &factor)?;
             } else if self.eat('/') {
                 let divisor = self.unary()?;
                 match divisor.as_constant() {
@@ -143,14 +257,18 @@ impl Parser<'_> {
         }
     }
 
+    /// Leading signs, read in a loop: `--x` is x, `-x^2` is −(x²).
     fn unary(&mut self) -> Result<NumPoly, String> {
-        if self.eat('-') {
-            return Ok(self.unary()?.scale(-1.0));
+        let mut negative = false;
+        loop {
+            if self.eat('-') {
+                negative = !negative;
+            } else if !self.eat('+') {
+                break;
+            }
         }
-        if self.eat('+') {
-            return self.unary();
-        }
-        self.power()
+        let value = self.power()?;
+        Ok(if negative { value.scale(-1.0) } else { value })
     }
 
     fn power(&mut self) -> Result<NumPoly, String> {
@@ -161,9 +279,16 @@ impl Parser<'_> {
         match self.peek().cloned() {
             Some(Token::Number(n)) if n.fract() == 0.0 && (0.0..=64.0).contains(&n) => {
                 self.pos += 1;
+                let exponent = n as u32;
+                let degree = degree(&base).saturating_mul(exponent);
+                if degree > MAX_DEGREE {
+                    return Err(format!(
+                        "the expression reaches degree {degree}, beyond the limit of {MAX_DEGREE}"
+                    ));
+                }
                 let mut value = NumPoly::constant(1.0);
-                for _ in 0..(n as u32) {
-                    value = value.mul(&base);
+                for _ in 0..exponent {
+                    value = self.multiply(&value, &base)?;
                 }
                 Ok(value)
             }
@@ -188,8 +313,15 @@ impl Parser<'_> {
                 }
             }
             Some(Token::Op('(')) => {
+                if self.depth == MAX_EXPRESSION_DEPTH {
+                    return Err(format!(
+                        "parentheses nested deeper than {MAX_EXPRESSION_DEPTH}, the limit"
+                    ));
+                }
                 self.pos += 1;
+                self.depth += 1;
                 let value = self.sum()?;
+                self.depth -= 1;
                 if !self.eat(')') {
                     return Err(format!("expected ')', found {}", self.describe()));
                 }
