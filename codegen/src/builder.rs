@@ -29,21 +29,30 @@ pub struct Generated {
     pub source: String,
 }
 
-fn generate_one(spec_path: &Path) -> Result<Generated, Error> {
+pub(crate) fn generate_one(spec_path: &Path) -> Result<Generated, Error> {
     let (spec, model) = Spec::load(spec_path)?;
-    let read = |p: &Path| {
-        std::fs::read(p).map_err(|e| Error::new(format!("{}: cannot read: {e}", p.display())))
+    let read = |p: &Path, max: u64, what: &str| {
+        crate::read::read_to_string_capped(p, max, what)
+            .map_err(|e| Error::new(format!("{}: {e}", p.display())))
     };
-    let spec_bytes = read(spec_path)?;
-    let urdf_bytes = read(&spec.urdf_path)?;
+    let spec_bytes = read(spec_path, crate::spec::limits::MAX_SPEC_BYTES, "spec file")?;
+    let urdf_bytes = read(
+        &spec.urdf_path,
+        crate::model::MAX_INPUT_BYTES as u64,
+        "URDF",
+    )?;
+    let (spec_bytes, urdf_bytes) = (spec_bytes.as_bytes(), urdf_bytes.as_bytes());
     let derived = derive(&model, &spec)?;
+    let shown = spec_path.display().to_string();
+    crate::spec::limits::check_derived(&derived, &shown)?;
     let provenance = Provenance {
         spec: spec_display_name(spec_path),
         urdf: spec.urdf_as_written.clone(),
-        content_hash: fnv1a(&[&spec_bytes, &urdf_bytes]),
+        content_hash: fnv1a(&[spec_bytes, urdf_bytes]),
     };
     let source = emit(&derived, &spec.name, &spec.type_name, &provenance)
         .map_err(|e| Error::new(format!("{}: {e}", spec_path.display())))?;
+    crate::spec::limits::check_source(&source, &shown)?;
     Ok(Generated {
         name: spec.name.clone(),
         type_name: spec.type_name.clone(),
@@ -75,34 +84,7 @@ fn spec_display_name(spec_path: &Path) -> String {
     }
 }
 
-/// Writes `contents` to `path` through a temporary file in the same folder, so that readers never
-/// see a half-written file; leaves the file untouched when it already has these contents.
-pub fn write_atomically(path: &Path, contents: &str) -> Result<(), Error> {
-    if std::fs::read(path).is_ok_and(|old| old == contents.as_bytes()) {
-        return Ok(());
-    }
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or_else(|| Path::new("."));
-    let file_name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out".to_string());
-    // Unique per process and call, so concurrent writers never share a temporary file.
-    static NEXT_TEMP: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let serial = NEXT_TEMP.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let temp = dir.join(format!(".{file_name}.{}.{serial}.tmp", std::process::id()));
-    let fail = |e: std::io::Error| Error::new(format!("{}: cannot write: {e}", path.display()));
-    std::fs::write(&temp, contents).map_err(|e| {
-        let _ = std::fs::remove_file(&temp);
-        fail(e)
-    })?;
-    std::fs::rename(&temp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&temp);
-        fail(e)
-    })
-}
+pub use crate::write::write_atomically;
 
 /// Generates models from build.rs, in the style of prost-build:
 ///
@@ -177,9 +159,11 @@ impl Builder {
                     generated.name
                 )));
             }
-            write_atomically(
+            let inputs: Vec<&Path> = generated.inputs.iter().map(PathBuf::as_path).collect();
+            crate::write::write_output(
                 &out_dir.join(format!("{}.rs", generated.name)),
                 &generated.source,
+                &inputs,
             )?;
             written.push(generated);
         }

@@ -6,9 +6,13 @@ pub mod cli;
 pub mod derive;
 pub mod emit;
 pub mod expr;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod model;
 pub mod numeric;
+pub mod read;
 pub mod spec;
+pub mod write;
 
 pub use builder::{Builder, Error, Generated, generate_to_string};
 pub use spec::{JointExtras, Spec};

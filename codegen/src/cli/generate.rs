@@ -2,11 +2,14 @@
 //! FILE is up to date.
 //!
 //! With `-o` the file is replaced atomically (a temporary file in the same folder, then a rename),
-//! so an interrupted or failed run never leaves a half-written file. With `--check` nothing is
-//! written: the exit code is 0 when FILE holds exactly what would be generated and 1 when it is
-//! stale or missing, with a message that names the command to refresh it.
+//! so an interrupted or failed run never leaves a half-written file; `-o -` (or `/dev/stdout`)
+//! prints. The path must not be one of the inputs and must be a regular file if it exists (see
+//! [`crate::write`]). With `--check` nothing is written: the exit code is 0 when FILE holds
+//! exactly what would be generated and 1 when it is stale or missing, with a message that names
+//! the command to refresh it.
 
-use crate::builder::{generate_to_string, write_atomically};
+use crate::builder::{Generated, generate_one};
+use crate::write::{check_output_path, write_output};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -34,13 +37,18 @@ pub enum Freshness {
     },
 }
 
-/// Compares the file at `path` with `generated`.
-pub fn freshness(path: &Path, generated: &str) -> Result<Freshness, String> {
-    let current = match std::fs::read(path) {
-        Ok(bytes) => bytes,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Freshness::Missing),
-        Err(e) => return Err(format!("{}: cannot read: {e}", path.display())),
-    };
+/// Compares the file at `path` with `generated`; refuses `path` when it is one of `inputs` or
+/// not a regular file (so a FIFO is never opened).
+pub fn freshness(path: &Path, generated: &str, inputs: &[&Path]) -> Result<Freshness, String> {
+    if check_output_path(path, inputs)
+        .map_err(|e| e.to_string())?
+        .is_none()
+    {
+        return Ok(Freshness::Missing);
+    }
+    // One byte past the generated text is enough to tell a difference.
+    let current = crate::read::read_prefix(path, generated.len() as u64 + 1)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
     if current == generated.as_bytes() {
         return Ok(Freshness::Fresh);
     }
@@ -56,16 +64,25 @@ pub fn freshness(path: &Path, generated: &str) -> Result<Freshness, String> {
     })
 }
 
+/// Whether `-o` names standard output.
+fn is_stdout(path: &Path) -> bool {
+    path == Path::new("-") || path == Path::new("/dev/stdout")
+}
+
 pub fn run(args: Args) -> Result<ExitCode, String> {
-    let source = generate_to_string(&args.spec).map_err(|e| e.to_string())?;
+    let Generated { source, inputs, .. } = generate_one(&args.spec).map_err(|e| e.to_string())?;
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
     match (&args.output, args.check) {
+        (Some(out), _) if is_stdout(out) && args.check => {
+            Err("--check needs a file to compare with, not standard output".to_string())
+        }
         (Some(out), true) => {
             let refresh = format!(
                 "regenerate with `dynreg generate {} -o {}`",
                 args.spec.display(),
                 out.display()
             );
-            match freshness(out, &source)? {
+            match freshness(out, &source, &inputs)? {
                 Freshness::Fresh => Ok(ExitCode::SUCCESS),
                 Freshness::Missing => {
                     eprintln!("error: {} does not exist: {refresh}", out.display());
@@ -81,12 +98,16 @@ pub fn run(args: Args) -> Result<ExitCode, String> {
                 }
             }
         }
-        (Some(out), false) => {
-            write_atomically(out, &source).map_err(|e| e.to_string())?;
+        (Some(out), false) if !is_stdout(out) => {
+            write_output(out, &source, &inputs).map_err(|e| e.to_string())?;
             Ok(ExitCode::SUCCESS)
         }
-        (None, _) => {
-            print!("{source}");
+        _ => {
+            // A closed pipe is an error to report, not a panic.
+            let mut stdout = std::io::stdout().lock();
+            std::io::Write::write_all(&mut stdout, source.as_bytes())
+                .and_then(|()| std::io::Write::flush(&mut stdout))
+                .map_err(|e| format!("cannot write the output: {e}"))?;
             Ok(ExitCode::SUCCESS)
         }
     }
