@@ -31,6 +31,13 @@ pub struct Args {
     pub frame: Option<String>,
 }
 
+/// Largest accepted points file (bytes), enforced while reading.
+pub const MAX_POINTS_BYTES: u64 = 16 * 1024 * 1024;
+/// Most degrees of freedom `eval` evaluates (its regressor is n × 10n per point).
+pub const MAX_EVAL_DOFS: usize = 512;
+/// Most numbers one `eval` run may print (M, c, g, τ, Y, J of every point): about 11·n² per point.
+pub const MAX_EVAL_OUTPUT_NUMBERS: usize = 1 << 23;
+
 /// A state to evaluate, each vector of length n.
 struct Point {
     q: Vec<f64>,
@@ -45,6 +52,14 @@ pub fn run(args: Args) -> Result<ExitCode, String> {
         Some(&[x, y, z]) => [x, y, z],
         Some(other) => return Err(format!("--gravity takes 3 numbers, got {}", other.len())),
     };
+    let n = model.dofs.len();
+    if n > MAX_EVAL_DOFS {
+        return Err(format!(
+            "{}: {n} degrees of freedom; eval handles at most {MAX_EVAL_DOFS} (its regressor \
+             is n × 10n per point)",
+            args.urdf.display()
+        ));
+    }
     let robot = Robot::new(&model, gravity).map_err(|e| format!("--gravity: {e}"))?;
     let frame = match args.frame {
         Some(name) => {
@@ -55,16 +70,29 @@ pub fn run(args: Args) -> Result<ExitCode, String> {
         }
         None => default_frame(&model),
     };
-    let text = std::fs::read_to_string(&args.points)
-        .map_err(|e| format!("{}: cannot read file: {e}", args.points.display()))?;
-    let points =
-        parse_points(&text, robot.dof()).map_err(|e| format!("{}: {e}", args.points.display()))?;
-    let output = evaluate(&robot, &frame, &points)?;
+    let shown = args.points.display();
+    let text = crate::read::read_to_string_capped(&args.points, MAX_POINTS_BYTES, "points file")
+        .map_err(|e| format!("{shown}: {e}"))?;
+    let points = parse_points(&text, robot.dof()).map_err(|e| format!("{shown}: {e}"))?;
+    let numbers = points.len().saturating_mul(output_numbers(n));
+    if numbers > MAX_EVAL_OUTPUT_NUMBERS {
+        return Err(format!(
+            "{shown}: {} points of {n} joints would print {numbers} numbers, beyond the limit of \
+             {MAX_EVAL_OUTPUT_NUMBERS}; evaluate fewer points at a time",
+            points.len()
+        ));
+    }
+    let output = evaluate(&robot, &frame, &points).map_err(|e| format!("{shown}: {e}"))?;
     let rendered = serde_json::to_string_pretty(&output).map_err(|e| e.to_string())?;
     // A closed pipe is an error to report, not a panic.
     let mut stdout = std::io::stdout().lock();
     writeln!(stdout, "{rendered}").map_err(|e| format!("cannot write the output: {e}"))?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The numbers printed per point: M (n²), Y (10n²), J (6n), c, g, τ (n each), the pose (12).
+fn output_numbers(n: usize) -> usize {
+    11 * n * n + 9 * n + 12
 }
 
 /// The last link of the first chain: from the root, follow each link's first child joint.
@@ -154,7 +182,10 @@ fn evaluate(robot: &Robot, frame: &str, points: &[Point]) -> Result<Value, Strin
             .chain(&y)
             .chain(&jac);
         if !finite.chain(rot.iter()).all(|x| x.is_finite()) {
-            return Err(format!("points[{i}]: the result is not finite"));
+            return Err(format!(
+                "points[{i}]: the result is not finite (the state or the robot's values are too \
+                 large)"
+            ));
         }
         out.push(json!({
             "M": rows(&m),

@@ -5,7 +5,7 @@
 use crate::derive::{derive, nominal_op_counts};
 use crate::emit::op_counts;
 use crate::model::validate::kind_name;
-use crate::model::{Model, load_urdf};
+use crate::model::{Model, load_urdf, printable};
 use crate::spec::Spec;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -35,7 +35,18 @@ pub fn run(args: Args) -> Result<ExitCode, String> {
 fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
     let mut out = String::new();
     let (spec, spec_model) = match &args.spec {
-        Some(path) => Spec::load(path).map_err(|e| e.to_string())?,
+        Some(path) => {
+            let (spec, spec_model) = Spec::load(path).map_err(|e| e.to_string())?;
+            if !crate::write::is_same_file(&spec.urdf_path, &args.urdf) {
+                return Err(format!(
+                    "--spec {}: the spec describes {}, not {}; give the URDF it names",
+                    path.display(),
+                    spec.urdf_path.display(),
+                    args.urdf.display()
+                ));
+            }
+            (spec, spec_model)
+        }
         None => {
             let file = args
                 .urdf
@@ -128,7 +139,12 @@ pub fn report(model: &Model) -> String {
 }
 
 fn write_report(model: &Model, out: &mut String) -> std::fmt::Result {
-    writeln!(out, "robot `{}` ({})", model.name, model.source)?;
+    writeln!(
+        out,
+        "robot `{}` ({})",
+        printable(&model.name),
+        printable(&model.source)
+    )?;
     writeln!(
         out,
         "{} links, {} joints, {} degrees of freedom",
@@ -148,15 +164,15 @@ fn write_report(model: &Model, out: &mut String) -> std::fmt::Result {
         }
         let indent = "  ".repeat(d.min(40) + 1);
         match joint {
-            None => writeln!(out, "{indent}{} (root)", link.name)?,
+            None => writeln!(out, "{indent}{} (root)", printable(&link.name))?,
             Some(j) => {
                 let dof = j.dof.map_or(String::new(), |d| format!(", dof {d}"));
                 writeln!(
                     out,
                     "{indent}{} --[{} {}{dof}]",
-                    link.name,
+                    printable(&link.name),
                     kind_name(j.kind),
-                    j.name
+                    printable(&j.name)
                 )?;
             }
         }
@@ -176,7 +192,7 @@ fn write_report(model: &Model, out: &mut String) -> std::fmt::Result {
         writeln!(
             out,
             "  {dof:>3}  {:<20} {:<10} axis {}  damping {} friction {}  {limit}",
-            joint.name,
+            printable(&joint.name),
             kind_name(joint.kind),
             vec3(&joint.axis),
             joint.damping,
@@ -191,15 +207,17 @@ fn write_report(model: &Model, out: &mut String) -> std::fmt::Result {
     let params = model.body_params();
     for (dof, p) in params.iter().enumerate() {
         let joint = model.dofs.get(dof).and_then(|&j| model.joints.get(j));
-        let joint_name = joint.map_or("?", |j| j.name.as_str());
-        let frame = joint
-            .and_then(|j| model.links.get(j.child))
-            .map_or("?", |l| l.name.as_str());
-        let members: Vec<&str> = model
+        let joint_name = printable(joint.map_or("?", |j| j.name.as_str()));
+        let frame = printable(
+            joint
+                .and_then(|j| model.links.get(j.child))
+                .map_or("?", |l| l.name.as_str()),
+        );
+        let members: Vec<std::borrow::Cow<'_, str>> = model
             .links
             .iter()
             .filter(|l| l.body == Some(dof))
-            .map(|l| l.name.as_str())
+            .map(|l| printable(&l.name))
             .collect();
         writeln!(
             out,
@@ -250,18 +268,19 @@ fn write_report(model: &Model, out: &mut String) -> std::fmt::Result {
         out,
         "\nframes (link pose in its body frame at q = 0: xyz, rpy):"
     )?;
+    let poses = model.link_poses_in_body();
     for (index, link) in model.links.iter().enumerate() {
         let body = match link.body {
             Some(d) => format!("body {d}"),
             None => "base".to_string(),
         };
-        let pose = model.link_pose_in_body(index);
+        let pose = poses[index];
         let (roll, pitch, yaw) = pose.rotation.euler_angles();
         let xyz = pose.translation.vector;
         writeln!(
             out,
             "  {:<24} {:<8} xyz {}  rpy {}",
-            link.name,
+            printable(&link.name),
             body,
             vec3(&[xyz.x, xyz.y, xyz.z]),
             vec3(&[roll, pitch, yaw])

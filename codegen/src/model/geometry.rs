@@ -115,30 +115,32 @@ impl Model {
         self.joints[self.dofs[dof]].child
     }
 
-    /// Pose of link `link`'s frame in the frame of the body it is rigidly part of (or in the root
-    /// link's frame for links fixed to the base): the product of the fixed-joint origins between.
-    pub fn link_pose_in_body(&self, link: usize) -> Isometry3<f64> {
-        let mut pose = Isometry3::identity();
-        let mut current = link;
-        while let Some(j) = self.links[current].parent_joint {
-            let joint = &self.joints[j];
-            if joint.kind.is_moving() {
-                break;
+    /// Pose of every link's frame in the frame of the body it is rigidly part of (or in the root
+    /// link's frame for links fixed to the base): the product of the fixed-joint origins between,
+    /// composed parent first. One pass in the depth-first order, so a long fixed chain costs
+    /// linear time.
+    pub fn link_poses_in_body(&self) -> Vec<Isometry3<f64>> {
+        let mut poses = vec![Isometry3::identity(); self.links.len()];
+        for (index, link) in self.links.iter().enumerate() {
+            let Some(joint) = link.parent_joint.and_then(|j| self.joints.get(j)) else {
+                continue;
+            };
+            // The parent precedes its children in the depth-first order.
+            if !joint.kind.is_moving() && joint.parent < index {
+                poses[index] = poses[joint.parent] * origin_isometry(&joint.origin);
             }
-            pose = origin_isometry(&joint.origin) * pose;
-            current = joint.parent;
         }
-        pose
+        poses
     }
 
     /// Standard parameters of each moving body about its frame origin, in its frame: every link
     /// rigidly attached to it (fixed children) merged by the parallel-axis theorem.
     pub fn body_params(&self) -> Vec<StandardParams> {
         let mut bodies = vec![StandardParams::default(); self.dofs.len()];
+        let poses = self.link_poses_in_body();
         for (index, link) in self.links.iter().enumerate() {
             if let (Some(body), Some(inertial)) = (link.body, link.inertial.as_ref()) {
-                let params = StandardParams::from_inertial(inertial)
-                    .transformed(&self.link_pose_in_body(index));
+                let params = StandardParams::from_inertial(inertial).transformed(&poses[index]);
                 bodies[body] = bodies[body].add(&params);
             }
         }

@@ -170,13 +170,37 @@ pub struct ModelError {
     pub message: String,
 }
 
+/// A name as messages and reports print it: control characters and bidirectional formatting
+/// characters (which can make a terminal show text reordered, e.g. U+202E) are escaped as
+/// `\u{202e}`; everything else is kept.
+pub fn printable(name: &str) -> std::borrow::Cow<'_, str> {
+    let unsafe_char = |c: char| {
+        c.is_control()
+            || matches!(c, '\u{061c}' | '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}')
+    };
+    if !name.chars().any(unsafe_char) {
+        return std::borrow::Cow::Borrowed(name);
+    }
+    let mut out = String::with_capacity(name.len() + 8);
+    for c in name.chars() {
+        if unsafe_char(c) {
+            out.push_str(&format!("\\u{{{:x}}}", u32::from(c)));
+        } else {
+            out.push(c);
+        }
+    }
+    std::borrow::Cow::Owned(out)
+}
+
 /// Reads and validates a URDF file.
 pub fn load_urdf(path: &std::path::Path) -> Result<Model, ModelError> {
     let source_name = path.display().to_string();
-    let xml = std::fs::read_to_string(path).map_err(|e| ModelError {
-        source_name: source_name.clone(),
-        message: format!("cannot read file: {e}"),
-    })?;
+    let xml = crate::read::read_to_string_capped(path, MAX_INPUT_BYTES as u64, "URDF").map_err(
+        |message| ModelError {
+            source_name: source_name.clone(),
+            message,
+        },
+    )?;
     parse_urdf(&xml, &source_name)
 }
 

@@ -17,7 +17,7 @@
 //! ever disagree, an all-zero inertial is read as absent and an all-zero limit as absent.
 
 use super::tree::{RawJoint, RawLink, RawRobot};
-use super::validate::{field_error, plain_error, short};
+use super::validate::{field_error, item_error, plain_error, short};
 use super::{Inertial, JointKind, Limit, ModelError, Origin};
 
 /// Largest accepted URDF text (bytes). Real arms are well under 1 MB without meshes inline.
@@ -283,6 +283,9 @@ fn prescan(xml: &str, source: &str) -> Result<Scan, ModelError> {
     let mut owner: (&str, &str) = ("robot", "");
     // Start and depth of the ignored element being skipped.
     let mut ignoring: Option<(usize, usize)> = None;
+    // Children already seen in the current <link> or <joint>, and in its <inertial>.
+    let mut seen_in_owner: Vec<&str> = Vec::new();
+    let mut seen_in_inertial: Vec<&str> = Vec::new();
     let mut pos = 0;
     while let Some(offset) = bytes.get(pos..).and_then(|rest| memchr(b'<', rest)) {
         let start = pos + offset;
@@ -326,9 +329,34 @@ fn prescan(xml: &str, source: &str) -> Result<Scan, ModelError> {
             }
             if depth == 1 && (local == "link" || local == "joint") {
                 owner = (local, tag.attr("name").unwrap_or("?"));
+                seen_in_owner.clear();
             }
-            if ignoring.is_none() && !ignored {
-                check_vectors(&tag, local, owner, source)?;
+            if ignoring.is_none() && !ignored && depth >= 2 && owner.0 != "robot" {
+                let line = || line_of(xml, start);
+                check_numbers(&tag, local, owner, source, line)?;
+                // A second <origin>, <inertial>, <axis>, ... would silently replace the first.
+                let seen = match depth {
+                    2 => Some(&mut seen_in_owner),
+                    3 if stack.get(2) == Some(&"inertial") => Some(&mut seen_in_inertial),
+                    _ => None,
+                };
+                if let Some(seen) = seen {
+                    if seen.contains(&local) && SINGLE_CHILDREN.contains(&local) {
+                        return Err(item_error(
+                            source,
+                            owner.0,
+                            owner.1,
+                            &format!(
+                                "a second <{local}> element (line {}); URDF allows one",
+                                line()
+                            ),
+                        ));
+                    }
+                    seen.push(local);
+                }
+                if depth == 2 && local == "inertial" {
+                    seen_in_inertial.clear();
+                }
             }
             match (depth, local) {
                 (1, "link") => scan.link_has_inertial.push(false),
@@ -368,32 +396,163 @@ fn prescan(xml: &str, source: &str) -> Result<Scan, ModelError> {
     Ok(scan)
 }
 
-/// urdf-rs silently skips tokens of a vector that do not parse ("0 0 x 1" reads as (0, 0, 1));
-/// refuse them instead.
-fn check_vectors(
+/// Elements that may appear once in their `<link>`, `<joint>` or `<inertial>`.
+const SINGLE_CHILDREN: [&str; 12] = [
+    "inertial",
+    "origin",
+    "mass",
+    "inertia",
+    "axis",
+    "parent",
+    "child",
+    "limit",
+    "dynamics",
+    "calibration",
+    "mimic",
+    "safety_controller",
+];
+
+/// The numeric attributes of each element the dynamics read, with how many numbers each holds.
+const NUMERIC_ATTRIBUTES: [(&str, &[(&str, usize)]); 8] = [
+    ("origin", &[("xyz", 3), ("rpy", 3)]),
+    ("axis", &[("xyz", 3)]),
+    ("mass", &[("value", 1)]),
+    (
+        "inertia",
+        &[
+            ("ixx", 1),
+            ("ixy", 1),
+            ("ixz", 1),
+            ("iyy", 1),
+            ("iyz", 1),
+            ("izz", 1),
+        ],
+    ),
+    (
+        "limit",
+        &[("lower", 1), ("upper", 1), ("effort", 1), ("velocity", 1)],
+    ),
+    ("dynamics", &[("damping", 1), ("friction", 1)]),
+    ("calibration", &[("rising", 1), ("falling", 1)]),
+    (
+        "safety_controller",
+        &[
+            ("soft_lower_limit", 1),
+            ("soft_upper_limit", 1),
+            ("k_position", 1),
+            ("k_velocity", 1),
+        ],
+    ),
+];
+
+/// Longest numeral accepted: a longer one carries no more precision, only cost.
+pub const MAX_NUMERAL_CHARS: usize = 100;
+
+/// 1-based line of byte `at`.
+fn line_of(xml: &str, at: usize) -> usize {
+    1 + xml
+        .as_bytes()
+        .get(..at)
+        .unwrap_or_default()
+        .iter()
+        .filter(|&&c| c == b'\n')
+        .count()
+}
+
+/// Every numeric attribute holds the right count of numbers, each one a plain decimal numeral
+/// (character references such as `&#48;` expanded, as the XML parser will): urdf-rs skips
+/// tokens of a vector that do not parse ("0 0 x 1" reads as (0, 0, 1)) and reports a bad scalar
+/// without naming the element, so both are refused here with the element and its line.
+fn check_numbers(
     tag: &StartTag<'_>,
     local: &str,
     (kind, name): (&str, &str),
     source: &str,
+    line: impl Fn() -> usize,
 ) -> Result<(), ModelError> {
-    if !matches!(local, "origin" | "axis") {
+    let Some((_, attributes)) = NUMERIC_ATTRIBUTES.iter().find(|(e, _)| *e == local) else {
         return Ok(());
-    }
-    for attr in ["xyz", "rpy"] {
-        let Some(value) = tag.attr(attr) else {
+    };
+    for &(attr, count) in attributes.iter() {
+        let Some(raw) = tag.attr(attr) else {
             continue;
         };
-        if let Some(bad) = value.split_whitespace().find(|t| t.parse::<f64>().is_err()) {
-            return Err(field_error(
+        let value = unescape(raw);
+        let fail = |message: String| {
+            Err(field_error(
                 source,
                 kind,
                 name,
                 &format!("{local} {attr}"),
-                &format!("`{}` is not a number", short(bad)),
+                &format!("{message} (line {})", line()),
+            ))
+        };
+        let mut found = 0;
+        for token in value.split_whitespace() {
+            found += 1;
+            if token.chars().count() > MAX_NUMERAL_CHARS {
+                return fail(format!(
+                    "`{}` is a numeral of {} characters, beyond the limit of {MAX_NUMERAL_CHARS}",
+                    short(token),
+                    token.chars().count()
+                ));
+            }
+            if token.parse::<f64>().is_err() {
+                return fail(format!("`{}` is not a number", short(token)));
+            }
+        }
+        if found != count && !(count == 3 && found == 0) {
+            return fail(format!(
+                "holds {found} number{}, expected {count}",
+                if found == 1 { "" } else { "s" }
             ));
         }
     }
     Ok(())
+}
+
+/// `text` with the XML predefined entities and character references expanded (others kept).
+fn unescape(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.contains('&') {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find('&') {
+        out.push_str(&rest[..at]);
+        rest = &rest[at..];
+        let Some(end) = rest.find(';').filter(|&e| e <= 12) else {
+            out.push('&');
+            rest = &rest[1..];
+            continue;
+        };
+        let entity = &rest[1..end];
+        let decoded = match entity {
+            "amp" => Some('&'),
+            "lt" => Some('<'),
+            "gt" => Some('>'),
+            "quot" => Some('"'),
+            "apos" => Some('\''),
+            _ => entity
+                .strip_prefix("#x")
+                .map(|h| u32::from_str_radix(h, 16))
+                .or_else(|| entity.strip_prefix('#').map(str::parse::<u32>))
+                .and_then(Result::ok)
+                .and_then(char::from_u32),
+        };
+        match decoded {
+            Some(c) => {
+                out.push(c);
+                rest = &rest[end + 1..];
+            }
+            None => {
+                out.push('&');
+                rest = &rest[1..];
+            }
+        }
+    }
+    out.push_str(rest);
+    std::borrow::Cow::Owned(out)
 }
 
 struct StartTag<'a> {

@@ -77,8 +77,8 @@ pub(crate) fn field_error(
 pub(crate) fn short(name: &str) -> String {
     const MAX_CHARS: usize = 120;
     match name.char_indices().nth(MAX_CHARS) {
-        Some((cut, _)) => format!("{}…", name.get(..cut).unwrap_or("")),
-        None => name.to_string(),
+        Some((cut, _)) => format!("{}…", super::printable(name.get(..cut).unwrap_or(""))),
+        None => super::printable(name).into_owned(),
     }
 }
 

@@ -79,6 +79,7 @@ impl Tree {
     /// Reads the tree of a model, checking the invariants the algorithms rely on.
     pub fn new(model: &Model) -> Result<Tree, NumericError> {
         let bad = |message: String| NumericError::InvalidModel(message);
+        let poses = model.link_poses_in_body();
         let mut joints = Vec::with_capacity(model.dofs.len());
         for (i, &j) in model.dofs.iter().enumerate() {
             let joint = model
@@ -121,7 +122,7 @@ impl Tree {
                     joint.name, joint.axis
                 )));
             }
-            let placement = model.link_pose_in_body(joint.parent) * origin_isometry(&joint.origin);
+            let placement = poses[joint.parent] * origin_isometry(&joint.origin);
             joints.push(TreeJoint {
                 parent,
                 placement,
@@ -139,7 +140,7 @@ impl Tree {
             }
             links.push(TreeLink {
                 body: link.body,
-                pose_in_body: model.link_pose_in_body(index),
+                pose_in_body: poses[index],
             });
         }
         for (i, &j) in model.dofs.iter().enumerate() {
