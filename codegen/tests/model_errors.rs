@@ -333,7 +333,15 @@ fn malformed_vector_components() {
     );
     let xml =
         one_joint(unit_inertial(), "").replace("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"0 1\"/>");
-    expect_error(&xml, "axis2.urdf", &["malformed URDF"]);
+    expect_error(
+        &xml,
+        "axis2.urdf",
+        &[
+            "joint `shoulder`",
+            "field `axis xyz`",
+            "holds 2 numbers, expected 3",
+        ],
+    );
 }
 
 #[test]
