@@ -1,0 +1,4 @@
+//! The spec expression parser.
+#![no_main]
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| dynreg_codegen::fuzzing::expr(data));
