@@ -170,7 +170,7 @@ impl Choices<'_> {
                 _ => self.pick_owned(symbols),
             };
             out.push_str(&atom);
-            if self.byte() % 3 == 0 {
+            if self.byte().is_multiple_of(3) {
                 out.push_str(self.pick(&["^2", "^3", "^0", "^64", "^1"]));
             }
         }
@@ -216,7 +216,7 @@ pub fn structured_spec(data: &[u8]) -> String {
     let mut c = Choices { data, pos: 0 };
     let mut text = String::from("urdf = \"robot.urdf\"\n");
     text.push_str(&format!("tip = \"{}\"\n", c.pick(&LINKS)));
-    if c.byte() % 2 == 0 {
+    if c.byte().is_multiple_of(2) {
         text.push_str(&format!(
             "gravity = [{}, {}, {}]\n",
             c.number(),
@@ -224,7 +224,7 @@ pub fn structured_spec(data: &[u8]) -> String {
             c.number()
         ));
     }
-    if c.byte() % 8 == 0 {
+    if c.byte().is_multiple_of(8) {
         text.push_str("standard_bodies = true\n");
     }
     let mut symbols: Vec<String> = Vec::new();
@@ -233,7 +233,7 @@ pub fn structured_spec(data: &[u8]) -> String {
         match c.byte() % 6 {
             0 => {
                 let link = c.pick(&LINKS);
-                if c.byte() % 4 == 0 {
+                if c.byte().is_multiple_of(4) {
                     sections.push_str(&format!("[[link]]\nname = \"{link}\"\nstandard = true\n"));
                     symbols.extend(STANDARD_FIELDS.iter().map(|f| format!("{link}.{f}")));
                 } else {
@@ -262,7 +262,7 @@ pub fn structured_spec(data: &[u8]) -> String {
                 symbols.push(name);
             }
             3 => {
-                let (kind, target, field) = if c.byte() % 2 == 0 {
+                let (kind, target, field) = if c.byte().is_multiple_of(2) {
                     ("link", c.pick(&LINKS), c.pick(&INERTIAL))
                 } else {
                     ("joint", c.pick(&MOVING_JOINTS), c.pick(&JOINT_FIELDS))
@@ -289,7 +289,7 @@ pub fn structured_spec(data: &[u8]) -> String {
                     c.number(),
                     c.number()
                 ));
-                if c.byte() % 2 == 0 {
+                if c.byte().is_multiple_of(2) {
                     let field = c.pick(&["mass", "origin.x", "com.y"]);
                     sections.push_str(&format!("uncertain = [\"{field}\"]\n"));
                     symbols.push(format!("{name}.{field}"));

@@ -320,11 +320,8 @@ fn a_20000_link_fixed_chain_is_evaluated_correctly() {
     let tip = robot.frame_pose(&[q], &format!("l{n}")).expect("tip frame");
     let reach = n as f64 * 0.001;
     let expected = [reach * q.cos(), reach * q.sin(), 0.0];
-    for k in 0..3 {
-        assert!(
-            (tip.translation.vector[k] - expected[k]).abs() < 1e-9,
-            "{tip}"
-        );
+    for (got, want) in tip.translation.vector.iter().zip(expected) {
+        assert!((got - want).abs() < 1e-9, "{tip}");
     }
     // Body: 1 kg at the origin plus 1 g at every 1 mm along x.
     let body = &model.body_params()[0];
