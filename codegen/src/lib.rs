@@ -22,9 +22,13 @@ pub mod cli;
 mod derive;
 mod emit;
 mod expr;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod model;
 pub mod numeric;
+pub mod read;
 pub mod spec;
+pub mod write;
 
 pub use builder::{Builder, Error, Generated, generate_to_string, write_atomically};
 pub use derive::{Derived, FunctionId, Inputs, derive, nominal_op_counts};
