@@ -19,9 +19,11 @@ pub mod filters;
 pub mod gains;
 pub mod law;
 pub mod nam;
+pub mod normalized;
 pub mod reference;
 pub mod robust;
 pub mod slotine_li;
+pub mod tuning;
 
 use crate::manipulator::{Matrix, Vector};
 
@@ -42,6 +44,9 @@ pub struct Status {
     pub adaptation_projected: bool,
     /// The modifications' saturation clipped the torque.
     pub torque_saturated: bool,
+    /// λ̂ or the torque left the sane bounds the controller was given
+    /// ([`normalized::SaneBounds`]).
+    pub out_of_bounds: bool,
 }
 
 impl Status {
