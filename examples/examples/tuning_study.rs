@@ -18,10 +18,14 @@
 //! - `robust`: the projection (physical set, D̂ ⪰ margin) on or off;
 //! - `laws`: every law of the comparison at today's tuning and at ω = 20 (for the baseline).
 
-use dynreg::control::reference::{JointTrajectory, Reference};
+use dynreg::control::gains::Gains;
+use dynreg::control::law::{
+    ConfigError, ContinuousLaw, Controller, DesiredMotion, Discretization, SampledLaw,
+};
+use dynreg::control::reference::JointTrajectory;
 use dynreg::control::robust::Modifications;
-use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig};
-use dynreg::control::{ControlOutput, SampledController};
+use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig, SlotineLiState, tracking};
+use dynreg::control::{ControlOutput, Status};
 use dynreg::sim::{Plant, Rng};
 use dynreg::{Manipulator, Matrix, Vector};
 use dynreg_examples::compare::laws::{self, Law, Tuning};
@@ -99,7 +103,7 @@ fn gamma_vector<M: Manipulator<N, P>, const N: usize, const P: usize>(
     s: &Setting,
     traj: &Trajectory<N>,
 ) -> Vector<P> {
-    let (values, _) = dynreg::control::robust::jacobi_eigen(&profile::home_inertia(model));
+    let (values, _) = dynreg::linalg::jacobi_eigen(&profile::home_inertia(model));
     let d_max = values.max();
     let energy = || {
         let mut c = Vector::<P>::zeros();
@@ -145,38 +149,86 @@ fn gamma_vector<M: Manipulator<N, P>, const N: usize, const P: usize>(
 }
 
 /// Slotine–Li sampled with a chosen update (the torque law is the runtime's).
-struct StudySlotineLi<M, R, const N: usize, const P: usize> {
-    law: SlotineLi<M, R, N, P>,
-    lambda: Vector<P>,
-    h: f64,
+struct StudySlotineLi<M, const N: usize, const P: usize> {
+    law: SlotineLi<M, N, P>,
     update: Update,
     omega: f64,
 }
 
-impl<M, R, const N: usize, const P: usize> SampledController<N, P> for StudySlotineLi<M, R, N, P>
-where
-    M: Manipulator<N, P>,
-    R: Reference<N>,
+impl<M: Manipulator<N, P>, const N: usize, const P: usize> ContinuousLaw<N, P>
+    for StudySlotineLi<M, N, P>
 {
-    fn period(&self) -> f64 {
-        self.h
+    type State = SlotineLiState<N, P>;
+
+    fn reference_gains(&self) -> Option<&Gains<N>> {
+        None
     }
 
-    fn reset(&mut self, _t0: f64, _q0: &Vector<N>, _qd0: &Vector<N>) {
-        self.lambda = self.law.config().lambda0;
+    fn estimate<'a>(&'a self, state: &'a SlotineLiState<N, P>) -> &'a Vector<P> {
+        &state.lambda
     }
 
-    fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P> {
-        let state = dynreg::control::slotine_li::SlotineLiState {
-            lambda: self.lambda,
-            ref_q: Vector::zeros(),
-            ref_v: Vector::zeros(),
-        };
-        let mut ev = self.law.evaluate_law(t, q, qd, &state);
+    fn initial(
+        &mut self,
+        _t0: f64,
+        _q0: &Vector<N>,
+        _qd0: &Vector<N>,
+        _desired: &mut dyn FnMut() -> DesiredMotion<N>,
+    ) -> SlotineLiState<N, P> {
+        SlotineLiState::initial(&self.law.config().lambda0)
+    }
+
+    fn derivative(
+        &mut self,
+        t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
+        state: &SlotineLiState<N, P>,
+    ) -> (ControlOutput<N, P>, SlotineLiState<N, P>) {
+        self.law.derivative(t, q, qd, desired, state)
+    }
+}
+
+impl<M: Manipulator<N, P>, const N: usize, const P: usize> SampledLaw<N, P>
+    for StudySlotineLi<M, N, P>
+{
+    type Discrete = f64;
+
+    fn discretize(&self, h: f64, _d: Discretization) -> Result<f64, ConfigError> {
+        Ok(h)
+    }
+
+    fn step(
+        &mut self,
+        h: &mut f64,
+        state: &mut SlotineLiState<N, P>,
+        _t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
+    ) -> ControlOutput<N, P> {
         let cfg = *self.law.config();
-        let y = ev.regressor;
-        let s = ev.sliding.s;
-        let h = self.h;
+        let h = *h;
+        let Some(tr) = tracking(self.law.model(), &cfg, q, qd, desired, &state.lambda) else {
+            return ControlOutput {
+                torque: Vector::zeros(),
+                q_desired: desired.q,
+                lambda_hat: state.lambda,
+                status: Status {
+                    input_not_finite: true,
+                    ..Status::default()
+                },
+            };
+        };
+        let mut out = ControlOutput {
+            torque: tr.torque,
+            q_desired: desired.q,
+            lambda_hat: state.lambda,
+            status: tr.status,
+        };
+        let y = tr.regressor;
+        let s = tr.sliding.s;
         let increment = match self.update {
             Update::Euler => (y.transpose() * s).component_mul(&cfg.gamma) * -h,
             Update::Implicit | Update::Capped => {
@@ -203,15 +255,15 @@ where
         let adjusted = cfg.modifications.sampled_update(
             self.law.model(),
             q,
-            &self.lambda,
+            &state.lambda,
             &increment,
             h,
             s.norm(),
-            ev.saturated,
+            tr.status.torque_saturated,
         );
-        self.lambda = adjusted.value;
-        ev.output.status.adaptation_projected = adjusted.projected;
-        ev.output
+        state.lambda = adjusted.value;
+        out.status.adaptation_projected = adjusted.projected;
+        out
     }
 }
 
@@ -276,14 +328,13 @@ where
             Modifications::none()
         };
         let reference = JointTrajectory(move |t| traj.sample(t));
-        let law = SlotineLi::new(model.clone(), reference, cfg).ok()?;
-        let mut c = StudySlotineLi {
-            lambda: case.lambda0,
+        let law = SlotineLi::new(model.clone(), cfg).ok()?;
+        let law = StudySlotineLi {
             law,
-            h: 1e-3,
             update: s.update,
             omega: s.omega,
         };
+        let mut c = Controller::new(law, reference).sampled(1e-3).ok()?;
         run::run_sampled(&plant, &mut c, &case, false)
     } else {
         let tuning = Tuning {
@@ -350,7 +401,14 @@ where
         "omega" => {
             for omega in [5.0, 10.0, 20.0, 40.0] {
                 let s = Setting { omega, ..d };
-                report(model, &format!("ω = {omega}"), Law::ComputedTorque, &s, runs, seconds);
+                report(
+                    model,
+                    &format!("ω = {omega}"),
+                    Law::ComputedTorque,
+                    &s,
+                    runs,
+                    seconds,
+                );
                 report(model, &format!("ω = {omega}"), sl, &s, runs, seconds);
             }
         }
@@ -358,7 +416,14 @@ where
             for omega in [5.0, 20.0] {
                 for gamma in [0.1, 1.0, 10.0, 100.0] {
                     let s = Setting { omega, gamma, ..d };
-                    report(model, &format!("ω = {omega}, γ = {gamma}"), sl, &s, runs, seconds);
+                    report(
+                        model,
+                        &format!("ω = {omega}, γ = {gamma}"),
+                        sl,
+                        &s,
+                        runs,
+                        seconds,
+                    );
                 }
             }
         }
@@ -485,8 +550,14 @@ where
             }
         }
         "trace" => {
-            let omega = std::env::var("OMEGA").ok().and_then(|v| v.parse().ok()).unwrap_or(20.0);
-            let gamma = std::env::var("GAMMA").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0);
+            let omega = std::env::var("OMEGA")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(20.0);
+            let gamma = std::env::var("GAMMA")
+                .ok()
+                .and_then(|v| v.parse().ok())
+                .unwrap_or(1.0);
             let mut s = Setting { omega, gamma, ..d };
             if std::env::var("METRIC").is_ok() {
                 s.scaling = Scaling::Metric;
@@ -512,15 +583,16 @@ where
     cfg.kd = profile::home_inertia(model) * s.omega;
     cfg.gamma = gamma_vector(model, s, &traj);
     let reference = JointTrajectory(move |t| traj.sample(t));
-    let Ok(law) = SlotineLi::new(model.clone(), reference, cfg) else {
+    let Ok(law) = SlotineLi::new(model.clone(), cfg) else {
         return;
     };
-    let mut c = StudySlotineLi {
-        lambda: case.lambda0,
+    let law = StudySlotineLi {
         law,
-        h: 1e-3,
         update: s.update,
         omega: s.omega,
+    };
+    let Ok(mut c) = Controller::new(law, reference).sampled(1e-3) else {
+        return;
     };
     let Ok(t) = run::run_sampled(&plant, &mut c, &case, false) else {
         return;
@@ -529,15 +601,15 @@ where
     let q0 = case.q0;
     let d_true = model.mass_matrix(&q0, &truth);
     let d_hat = model.mass_matrix(&q0, &case.lambda0);
-    let (e_true, _) = dynreg::control::robust::jacobi_eigen(&d_true);
-    let (e_hat, _) = dynreg::control::robust::jacobi_eigen(&d_hat);
-    let (e_home, _) = dynreg::control::robust::jacobi_eigen(&profile::home_inertia(model));
+    let (e_true, _) = dynreg::linalg::jacobi_eigen(&d_true);
+    let (e_hat, _) = dynreg::linalg::jacobi_eigen(&d_hat);
+    let (e_home, _) = dynreg::linalg::jacobi_eigen(&profile::home_inertia(model));
     println!("eig D(q0) {e_true:.4}\neig D^(q0) {e_hat:.4}\neig D_home {e_home:.4}");
     if let Some(ch) = d_true.cholesky() {
         let l = ch.l();
         let li = l.try_inverse().unwrap_or_else(Matrix::identity);
         let a = li * (d_hat + profile::home_inertia(model)) * li.transpose() * (s.omega * 1e-3);
-        let (ev, _) = dynreg::control::robust::jacobi_eigen(&a);
+        let (ev, _) = dynreg::linalg::jacobi_eigen(&a);
         println!("eig h ω D^-1 (D^ + D_home): {ev:.4}");
     }
     for x in t.samples.iter().step_by(10) {
@@ -548,7 +620,10 @@ where
             (x.q - x.q_desired).amax(),
             x.torque.amax(),
             (x.lambda_hat - truth).norm(),
-            x.q.as_slice().iter().map(|v| (v * 100.0).round() / 100.0).collect::<Vec<_>>()
+            x.q.as_slice()
+                .iter()
+                .map(|v| (v * 100.0).round() / 100.0)
+                .collect::<Vec<_>>()
         );
     }
 }

@@ -4,6 +4,7 @@
 pub mod compare;
 pub mod scenario;
 pub mod svg;
+pub mod tuned;
 
 use dynreg::{Manipulator, Vector};
 

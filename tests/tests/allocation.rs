@@ -230,3 +230,40 @@ fn continuous_evaluations_of_every_law_allocate_nothing() {
         assert_eq!(count, 0, "{name}");
     }
 }
+
+#[test]
+fn normalized_slotine_li_allocates_nothing() {
+    use dynreg::control::normalized::{NormalizedSlotineLi, SaneBounds};
+    for modified in [false, true] {
+        let law = || {
+            let sl = SlotineLi::new(Planar2, slotine_li_config(modified)).unwrap();
+            let bounds =
+                SaneBounds::around(&Planar2.nominal(), 1.0, 1.0, Vector::<2>::repeat(100.0));
+            NormalizedSlotineLi::new(sl, 10.0, Planar2.nominal())
+                .unwrap()
+                .with_bounds(bounds)
+        };
+        let mut s = sampled(law());
+        let (q, qd) = measurement(0);
+        s.reset(0.0, &q, &qd);
+        let mut c = continuous(law());
+        let len = c.state_len();
+        let mut state = [0.0; 64];
+        let mut derivative = [0.0; 64];
+        c.initial_state(0.0, &q, &qd, &mut state[..len]);
+        let mut checksum = 0.0;
+        let count = allocations_during(|| {
+            for k in 0..2000 {
+                let (q, qd) = measurement(k);
+                let t = k as f64 * 1e-3;
+                checksum += s.step(t, &q, &qd).torque.sum();
+                checksum += c
+                    .evaluate(t, &q, &qd, &state[..len], &mut derivative[..len])
+                    .torque
+                    .sum();
+            }
+        });
+        assert_eq!(count, 0, "modified {modified}");
+        assert!(checksum.is_finite());
+    }
+}

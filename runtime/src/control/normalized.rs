@@ -15,18 +15,19 @@
 //! λ̂ − hΓYᵀs; where Y or Γ is large the torque change it causes per second,
 //! YΓYᵀ(D̂ + YΓYᵀ/ω_a²)⁻¹D̂s, stays below ω_a²·D̂s in the D̂-norm: the parameter loop never
 //! runs faster than ω_a, however Γ is chosen. The torque law is Slotine–Li's unchanged
-//! ([`SlotineLi::evaluate_law`]); the robust modifications apply through
+//! ([`tracking`]); in continuous time the same normalized rate replaces −ΓYᵀs. The robust
+//! modifications apply through
 //! [`Modifications::sampled_update`](crate::control::robust::Modifications::sampled_update).
 //!
 //! The status flags [`Status::out_of_bounds`](crate::control::Status::out_of_bounds) when λ̂
 //! leaves the sane box of [`SaneBounds`] or |τᵢ| exceeds its limit: the controller keeps running
 //! (the caller decides), but a run that looks fine by its status is then one that is fine.
 
-use crate::control::filters::DiscreteFilter;
-use crate::control::reference::Reference;
+use crate::control::gains::Gains;
+use crate::control::law::{ConfigError, ContinuousLaw, DesiredMotion, Discretization, SampledLaw};
 use crate::control::robust::ParameterBox;
-use crate::control::slotine_li::{LawConfigError, SlotineLi, SlotineLiState};
-use crate::control::{self as ctl, ControlOutput, SampledController};
+use crate::control::slotine_li::{SlotineLi, SlotineLiState, not_finite, tracking};
+use crate::control::{self as ctl, ControlOutput};
 use crate::manipulator::{Manipulator, Matrix, Vector};
 
 /// Where an estimate or a torque stops being plausible.
@@ -75,50 +76,35 @@ pub fn normalized_increment<const N: usize, const P: usize>(
     ctl::all_finite(&delta).then_some(delta)
 }
 
-/// [`SlotineLi`] at a fixed sample period with the normalized update (see the module docs).
-pub struct NormalizedSlotineLi<M, R, const N: usize, const P: usize> {
-    law: SlotineLi<M, R, N, P>,
-    filter: Option<DiscreteFilter<N>>,
-    period: f64,
+/// Slotine–Li with the normalized update (see the module docs): a [`ContinuousLaw`] and a
+/// [`SampledLaw`] for the shell (`Controller::new(law, reference).sampled(h)`).
+#[derive(Clone, Debug)]
+pub struct NormalizedSlotineLi<M, const N: usize, const P: usize> {
+    law: SlotineLi<M, N, P>,
     cap: f64,
     nominal: Vector<P>,
     bounds: Option<SaneBounds<N, P>>,
-    state: SlotineLiState<N, P>,
 }
 
-impl<M, R, const N: usize, const P: usize> NormalizedSlotineLi<M, R, N, P>
+impl<M, const N: usize, const P: usize> NormalizedSlotineLi<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
-    /// `law` sampled at period `h` with adaptation-stiffness cap `cap` = ω_a (rad/s, e.g.
+    /// `law` with adaptation-stiffness cap `cap` = ω_a (rad/s, e.g.
     /// [`ModelTuning::adaptation_cap`](crate::control::tuning::ModelTuning::adaptation_cap)),
     /// D̂ evaluated at `nominal`.
-    pub fn new(
-        law: SlotineLi<M, R, N, P>,
-        h: f64,
-        cap: f64,
-        nominal: Vector<P>,
-    ) -> Result<Self, LawConfigError> {
-        if !(h.is_finite() && h > 0.0) {
-            return Err(LawConfigError::Period);
+    pub fn new(law: SlotineLi<M, N, P>, cap: f64, nominal: Vector<P>) -> Result<Self, ConfigError> {
+        if !(cap.is_finite() && cap > 0.0) {
+            return Err(ConfigError::AdaptationGain);
         }
-        if !(cap.is_finite() && cap > 0.0 && ctl::all_finite(&nominal)) {
-            return Err(LawConfigError::Adaptation);
+        if !ctl::all_finite(&nominal) {
+            return Err(ConfigError::InitialEstimate);
         }
-        let filter = match &law.config().reference_gains {
-            Some(g) => Some(DiscreteFilter::new(g, h).ok_or(LawConfigError::Period)?),
-            None => None,
-        };
-        let state = SlotineLiState::initial(&law.config().lambda0);
         Ok(Self {
             law,
-            filter,
-            period: h,
             cap,
             nominal,
             bounds: None,
-            state,
         })
     }
 
@@ -128,61 +114,125 @@ where
         self
     }
 
-    /// The current state.
-    pub fn state(&self) -> &SlotineLiState<N, P> {
-        &self.state
+    /// The normalized rate (or increment over `h`) and the output at one evaluation.
+    fn evaluate(
+        &self,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
+        lambda: &Vector<P>,
+        h: f64,
+    ) -> (ControlOutput<N, P>, Option<(Vector<P>, f64, bool)>) {
+        let cfg = self.law.config();
+        let Some(tr) = tracking(self.law.model(), cfg, q, qd, desired, lambda) else {
+            return (not_finite(desired, lambda), None);
+        };
+        let mut out = ControlOutput {
+            torque: tr.torque,
+            q_desired: desired.q,
+            lambda_hat: *lambda,
+            status: tr.status,
+        };
+        if let Some(b) = &self.bounds {
+            out.status.out_of_bounds = b.violated(lambda, &tr.torque);
+        }
+        let mass = self.law.model().mass_matrix(q, &self.nominal);
+        let increment =
+            normalized_increment(&mass, &tr.regressor, &cfg.gamma, &tr.sliding.s, h, self.cap)
+                .unwrap_or_else(Vector::zeros);
+        (
+            out,
+            Some((increment, tr.sliding.s.norm(), tr.status.torque_saturated)),
+        )
     }
 }
 
-impl<M, R, const N: usize, const P: usize> SampledController<N, P>
-    for NormalizedSlotineLi<M, R, N, P>
+impl<M, const N: usize, const P: usize> ContinuousLaw<N, P> for NormalizedSlotineLi<M, N, P>
 where
     M: Manipulator<N, P>,
-    R: Reference<N>,
 {
-    fn period(&self) -> f64 {
-        self.period
+    type State = SlotineLiState<N, P>;
+
+    fn reference_gains(&self) -> Option<&Gains<N>> {
+        self.law.config().reference_gains.as_ref()
     }
 
-    fn reset(&mut self, _t0: f64, _q0: &Vector<N>, _qd0: &Vector<N>) {
-        self.state = SlotineLiState::initial(&self.law.config().lambda0);
+    fn estimate<'a>(&'a self, state: &'a SlotineLiState<N, P>) -> &'a Vector<P> {
+        &state.lambda
     }
 
-    fn step(&mut self, t: f64, q: &Vector<N>, qd: &Vector<N>) -> ControlOutput<N, P> {
-        let mut ev = self.law.evaluate_law(t, q, qd, &self.state);
-        if let Some(b) = &self.bounds {
-            ev.output.status.out_of_bounds = b.violated(&self.state.lambda, &ev.output.torque);
+    fn initial(
+        &mut self,
+        _t0: f64,
+        _q0: &Vector<N>,
+        _qd0: &Vector<N>,
+        _desired: &mut dyn FnMut() -> DesiredMotion<N>,
+    ) -> SlotineLiState<N, P> {
+        SlotineLiState::initial(&self.law.config().lambda0)
+    }
+
+    /// dλ̂/dt = −ΓYᵀ(D̂ + YΓYᵀ/ω_a²)⁻¹D̂s, through the continuous modifications.
+    fn derivative(
+        &mut self,
+        _t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
+        state: &SlotineLiState<N, P>,
+    ) -> (ControlOutput<N, P>, SlotineLiState<N, P>) {
+        let mut ds = SlotineLiState::initial(&Vector::zeros());
+        let (mut out, rate) = self.evaluate(q, qd, desired, &state.lambda, 1.0);
+        if let Some((raw, error, saturated)) = rate {
+            let adjusted = self.law.config().modifications.continuous_rate(
+                self.law.model(),
+                q,
+                &state.lambda,
+                &raw,
+                error,
+                saturated,
+            );
+            ds.lambda = adjusted.value;
+            out.status.adaptation_projected = adjusted.projected;
         }
-        if ev.output.status.input_not_finite {
-            return ev.output;
+        (out, ds)
+    }
+}
+
+impl<M, const N: usize, const P: usize> SampledLaw<N, P> for NormalizedSlotineLi<M, N, P>
+where
+    M: Manipulator<N, P>,
+{
+    /// The period h.
+    type Discrete = f64;
+
+    fn discretize(&self, h: f64, _discretization: Discretization) -> Result<f64, ConfigError> {
+        Ok(h)
+    }
+
+    fn step(
+        &mut self,
+        h: &mut f64,
+        state: &mut SlotineLiState<N, P>,
+        _t: f64,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        desired: &DesiredMotion<N>,
+    ) -> ControlOutput<N, P> {
+        let (mut out, increment) = self.evaluate(q, qd, desired, &state.lambda, *h);
+        if let Some((increment, error, saturated)) = increment {
+            let adjusted = self.law.config().modifications.sampled_update(
+                self.law.model(),
+                q,
+                &state.lambda,
+                &increment,
+                *h,
+                error,
+                saturated,
+            );
+            state.lambda = adjusted.value;
+            out.status.adaptation_projected = adjusted.projected;
         }
-        let h = self.period;
-        let mass = self.law.model().mass_matrix(q, &self.nominal);
-        let increment = normalized_increment(
-            &mass,
-            &ev.regressor,
-            &self.law.config().gamma,
-            &ev.sliding.s,
-            h,
-            self.cap,
-        )
-        .unwrap_or_else(Vector::zeros);
-        let adjusted = self.law.config().modifications.sampled_update(
-            self.law.model(),
-            q,
-            &self.state.lambda,
-            &increment,
-            h,
-            ev.sliding.s.norm(),
-            ev.saturated,
-        );
-        self.state.lambda = adjusted.value;
-        ev.output.status.adaptation_projected = adjusted.projected;
-        if let Some(f) = &self.filter {
-            (self.state.ref_q, self.state.ref_v) =
-                f.step(&self.state.ref_q, &self.state.ref_v, &ev.filter_input);
-        }
-        ev.output
+        out
     }
 }
 

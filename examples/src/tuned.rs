@@ -1,0 +1,263 @@
+//! Slotine–Li with every gain derived from the model ([`dynreg::control::tuning`]) and the
+//! normalized sampled update ([`dynreg::control::normalized`]), on any generated arm, and its
+//! Monte-Carlo sweep.
+//!
+//! ```no_run
+//! use dynreg_examples::tuned::{self, SweepSettings};
+//! use dynreg_robots::ur5_standard::Ur5Standard;
+//!
+//! let outcome = tuned::sweep(&Ur5Standard, &SweepSettings::default(), |_| {});
+//! println!("{outcome:?}");
+//! ```
+
+use crate::compare::profile;
+use crate::compare::run::{self, Case, Measurement, Motion, Sampling, Trace, Trajectory};
+use dynreg::control::computed_torque::ComputedTorque;
+use dynreg::control::gains::Gains;
+use dynreg::control::law::Controller;
+use dynreg::control::normalized::{NormalizedSlotineLi, SaneBounds};
+use dynreg::control::reference::{JointSample, JointTrajectory};
+use dynreg::control::slotine_li::SlotineLi;
+use dynreg::control::tuning::{ModelTuning, TuningSettings};
+use dynreg::sim::{Plant, Rng};
+use dynreg::{Manipulator, Vector};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The reference every tuned run follows: the comparison's exciting trajectory about the home
+/// pose (three incommensurate sines per joint, amplitude 0.3 rad).
+pub fn reference<M: Manipulator<N, P>, const N: usize, const P: usize>() -> Trajectory<N> {
+    Trajectory::exciting(profile::home::<M, N, P>(), 0.3)
+}
+
+/// `count` samples of `trajectory` over [0, `seconds`] (what [`ModelTuning::from_model`] reads).
+pub fn samples<const N: usize>(
+    trajectory: &Trajectory<N>,
+    seconds: f64,
+    count: usize,
+) -> Vec<JointSample<N>> {
+    (0..count)
+        .map(|k| trajectory.sample(seconds * k as f64 / count.max(1) as f64))
+        .collect()
+}
+
+/// The gains of `model` at `settings` for the tuned runs' reference.
+pub fn tuning<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    model: &M,
+    settings: TuningSettings,
+) -> Result<ModelTuning<N, P>, String> {
+    let trajectory = reference::<M, N, P>();
+    ModelTuning::from_model(
+        model,
+        &model.nominal(),
+        &profile::home::<M, N, P>(),
+        &samples(&trajectory, 20.0, 400),
+        settings,
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// Runs the tuned Slotine–Li law of `model` in `case` against `plant` at 1 kHz or the case's
+/// period, flagging λ̂ beyond ±10× the nominal magnitudes or |τ| beyond 10× the trajectory's peak.
+pub fn run<M, MP, const N: usize, const PP: usize, const P: usize>(
+    model: &M,
+    plant: &Plant<MP, N, PP>,
+    case: &Case<N, P>,
+    settings: TuningSettings,
+) -> Result<Trace<N, P>, String>
+where
+    M: Manipulator<N, P> + Clone,
+    MP: Manipulator<N, PP>,
+{
+    let Motion::Joint(trajectory) = case.motion else {
+        return Err("the tuned law follows joint trajectories".into());
+    };
+    let Sampling::Period(h) = case.sampling else {
+        return Err("the tuned law is sampled".into());
+    };
+    let gains = tuning(model, settings)?;
+    let reference = JointTrajectory(move |t| trajectory.sample(t));
+    let law = SlotineLi::new(model.clone(), gains.slotine_li_config(&case.lambda0))
+        .map_err(|e| e.to_string())?;
+    let peak = run::trajectory_torque_peak(model, &trajectory, &model.nominal(), case.duration);
+    let bounds = SaneBounds::around(
+        &model.nominal(),
+        10.0,
+        10.0 * profile::parameter_scale(model).max(),
+        peak.map(|t| 10.0 * t.max(1.0)),
+    );
+    let law = NormalizedSlotineLi::new(law, gains.adaptation_cap(), model.nominal())
+        .map_err(|e| e.to_string())?
+        .with_bounds(bounds);
+    let mut controller = Controller::new(law, reference)
+        .sampled(h)
+        .map_err(|e| e.to_string())?;
+    run::run_sampled(plant, &mut controller, case, false)
+}
+
+/// Computed torque at the bandwidth of `settings` (K1 = −ω²I, K2 = −2ωI) with the case's λ̂(0).
+pub fn run_computed_torque<M, MP, const N: usize, const PP: usize, const P: usize>(
+    model: &M,
+    plant: &Plant<MP, N, PP>,
+    case: &Case<N, P>,
+    bandwidth: f64,
+) -> Result<Trace<N, P>, String>
+where
+    M: Manipulator<N, P> + Clone,
+    MP: Manipulator<N, PP>,
+{
+    let Motion::Joint(trajectory) = case.motion else {
+        return Err("joint trajectories only".into());
+    };
+    let Sampling::Period(h) = case.sampling else {
+        return Err("sampled only".into());
+    };
+    let gains = Gains::decoupled(bandwidth, 1.0).map_err(|e| e.to_string())?;
+    let reference = JointTrajectory(move |t| trajectory.sample(t));
+    let ct = ComputedTorque::new(model.clone(), gains, case.lambda0).map_err(|e| e.to_string())?;
+    let mut ct = Controller::new(ct, reference)
+        .sampled(h)
+        .map_err(|e| e.to_string())?;
+    run::run_sampled(plant, &mut ct, case, false)
+}
+
+/// Settings of a tuned sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SweepSettings {
+    /// Runs.
+    pub runs: usize,
+    /// Run length (s).
+    pub duration: f64,
+    /// λ̂(0)ᵢ = λ_nominal,i(1 + uᵢ), uᵢ uniform in ±this; the plant carries the 2 kg payload.
+    pub parameter_error: f64,
+    /// q(0) = q_d(0) + uniform in ±this (rad) per joint.
+    pub initial_error: f64,
+    /// Bounded: finite, no runaway, max ‖q − q_d‖ below this (rad).
+    pub bound: f64,
+    /// Converged: RMS ‖q − q_d‖ over the last [`window`](Self::window) s below this (rad).
+    pub tolerance: f64,
+    /// Length of the final window (s).
+    pub window: f64,
+    /// The law's settings.
+    pub tuning: TuningSettings,
+    /// Seed of the first run.
+    pub seed: u64,
+}
+
+impl Default for SweepSettings {
+    fn default() -> Self {
+        Self {
+            runs: 100,
+            duration: 20.0,
+            parameter_error: 0.3,
+            initial_error: 0.2,
+            bound: 1.0,
+            tolerance: 1e-3,
+            window: 2.0,
+            tuning: TuningSettings::at_bandwidth(40.0),
+            seed: 11,
+        }
+    }
+}
+
+/// The outcome of a sweep.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepOutcome {
+    /// Runs made.
+    pub runs: usize,
+    /// Runs that stayed bounded.
+    pub bounded: usize,
+    /// Runs that converged.
+    pub converged: usize,
+    /// Median final-window RMS over the bounded runs (rad).
+    pub median_final: f64,
+    /// Worst final-window RMS over the bounded runs (rad).
+    pub worst_final: f64,
+    /// Runs whose status flagged λ̂ or τ out of the sane bounds at some sample.
+    pub flagged: usize,
+}
+
+/// The case of run `index`: plant with the 2 kg payload, λ̂(0) the perturbed nominal λ.
+pub fn sweep_case<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    model: &M,
+    settings: &SweepSettings,
+    index: usize,
+) -> Case<N, P> {
+    let mut rng = Rng::new(settings.seed.wrapping_add(index as u64 * 0x9E37_79B9));
+    let mut symmetric = || 2.0 * rng.uniform() - 1.0;
+    let lambda0 = model
+        .nominal()
+        .map(|x| x * (1.0 + settings.parameter_error * symmetric()));
+    let trajectory = reference::<M, N, P>();
+    let q0 = trajectory.sample(0.0).q
+        + Vector::<N>::from_fn(|_, _| settings.initial_error * symmetric());
+    Case {
+        name: format!("sweep {index}"),
+        duration: settings.duration,
+        motion: Motion::Joint(trajectory),
+        q0,
+        lambda0,
+        lambda_final: Some(profile::payload_truth(model)),
+        sampling: Sampling::Period(1e-3),
+        measurement: Measurement::EXACT,
+        torque_limit: None,
+    }
+}
+
+/// RMS ‖q − q_d‖ over the last `window` s of a trace.
+pub fn final_rms<const N: usize, const P: usize>(trace: &Trace<N, P>, window: f64) -> f64 {
+    let end = trace.samples.last().map_or(0.0, |s| s.t);
+    let tail: Vec<f64> = trace
+        .samples
+        .iter()
+        .filter(|s| s.t >= end - window - 1e-9)
+        .map(|s| (s.q - s.q_desired).norm_squared())
+        .collect();
+    (tail.iter().sum::<f64>() / tail.len().max(1) as f64).sqrt()
+}
+
+/// Runs the sweep of the tuned law on `model` (all cores); `progress` is called with the number
+/// of finished runs after each.
+pub fn sweep<M, const N: usize, const P: usize>(
+    model: &M,
+    settings: &SweepSettings,
+    progress: impl Fn(usize) + Sync,
+) -> SweepOutcome
+where
+    M: Manipulator<N, P> + Clone + Send + Sync,
+{
+    let done = AtomicUsize::new(0);
+    let plant = Plant::new(model.clone(), profile::payload_truth(model));
+    let results: Vec<Option<(bool, f64, bool)>> = (0..settings.runs)
+        .into_par_iter()
+        .map(|i| {
+            let case = sweep_case(model, settings, i);
+            let trace = run(model, &plant, &case, settings.tuning).ok();
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+            trace.map(|t| {
+                let bounded = t.diverged_at.is_none()
+                    && t.samples.iter().all(|s| {
+                        s.q.iter().chain(s.torque.iter()).all(|x| x.is_finite())
+                            && (s.q - s.q_desired).norm() < settings.bound
+                    });
+                let flagged = t.samples.iter().any(|s| s.status.out_of_bounds);
+                (bounded, final_rms(&t, settings.window), flagged)
+            })
+        })
+        .collect();
+    let mut finals: Vec<f64> = results
+        .iter()
+        .flatten()
+        .filter(|r| r.0)
+        .map(|r| r.1)
+        .collect();
+    finals.sort_by(f64::total_cmp);
+    SweepOutcome {
+        runs: settings.runs,
+        bounded: finals.len(),
+        converged: finals.iter().filter(|&&e| e < settings.tolerance).count(),
+        median_final: finals.get(finals.len() / 2).copied().unwrap_or(f64::NAN),
+        worst_final: finals.last().copied().unwrap_or(f64::NAN),
+        flagged: results.iter().flatten().filter(|r| r.2).count(),
+    }
+}

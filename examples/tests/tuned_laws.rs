@@ -1,0 +1,138 @@
+//! The model-tuned Slotine–Li law: gains as the tuning module documents them, bounded and
+//! converged on the UR5 where today's sampled law runs away, and at least 10× below computed
+//! torque in the user's check.
+
+use dynreg::Manipulator;
+use dynreg::control::reference::JointSample;
+use dynreg::control::tuning::{ModelTuning, TuningError, TuningSettings};
+use dynreg::sim::Plant;
+use dynreg_examples::compare::profile;
+use dynreg_examples::compare::run::{Case, Measurement, Motion, Sampling};
+use dynreg_examples::tuned::{self, SweepSettings};
+use dynreg_robots::planar2_standard::Planar2Standard;
+use dynreg_robots::ur5::Ur5;
+use dynreg_robots::ur5_standard::Ur5Standard;
+
+#[test]
+fn gains_follow_the_documented_formulas() {
+    let model = Planar2Standard;
+    let nominal = model.nominal();
+    let home = profile::home::<Planar2Standard, 2, 10>();
+    let trajectory = tuned::reference::<Planar2Standard, 2, 10>();
+    let reference = tuned::samples(&trajectory, 10.0, 50);
+    let settings = TuningSettings::at_bandwidth(30.0);
+    let t = ModelTuning::from_model(&model, &nominal, &home, &reference, settings).unwrap();
+    let d_home = model.mass_matrix(&home, &nominal);
+    assert_eq!(t.lambda, dynreg::Matrix::<2, 2>::identity() * 30.0);
+    assert!((t.kd - d_home * 30.0).amax() <= 1e-12 * d_home.amax());
+    // Independently: the explicit inverse instead of the Cholesky solve.
+    let d_inv = d_home.try_inverse().unwrap();
+    let mut energy = [0.0; 10];
+    for s in &reference {
+        let y = model.regressor_slotine_li(&s.q, &s.qd, &s.qd, &s.qdd);
+        for (i, e) in energy.iter_mut().enumerate() {
+            let c = y.column(i);
+            *e += (c.transpose() * d_inv * c)[0] / reference.len() as f64;
+        }
+    }
+    let max = energy.iter().copied().fold(0.0, f64::max);
+    assert!(max > 0.0);
+    for (i, e) in energy.iter().enumerate() {
+        let expected = 4.0 * 900.0 / (10.0 * (e + 1e-3 * max));
+        assert!(
+            (t.gamma[i] - expected).abs() <= 1e-9 * expected,
+            "Γ[{i}] = {} vs {expected}",
+            t.gamma[i]
+        );
+    }
+    assert_eq!(t.adaptation_cap(), 15.0);
+}
+
+#[test]
+fn bad_settings_and_references_are_refused() {
+    let model = Planar2Standard;
+    let nominal = model.nominal();
+    let home = profile::home::<Planar2Standard, 2, 10>();
+    let reference = tuned::samples(&tuned::reference::<Planar2Standard, 2, 10>(), 10.0, 10);
+    let ok = TuningSettings::at_bandwidth(20.0);
+    let bad = [
+        TuningSettings {
+            bandwidth: 0.0,
+            ..ok
+        },
+        TuningSettings {
+            adaptation: f64::NAN,
+            ..ok
+        },
+        TuningSettings { cap: -1.0, ..ok },
+        TuningSettings { floor: -1e-3, ..ok },
+    ];
+    for s in bad {
+        assert_eq!(
+            ModelTuning::from_model(&model, &nominal, &home, &reference, s),
+            Err(TuningError::Setting),
+            "{s:?}"
+        );
+    }
+    assert_eq!(
+        ModelTuning::from_model(&model, &nominal, &home, &[], ok),
+        Err(TuningError::Reference)
+    );
+    let mut broken = reference.clone();
+    broken[3] = JointSample {
+        qd: dynreg::Vector::<2>::new(f64::INFINITY, 0.0),
+        ..broken[3]
+    };
+    assert_eq!(
+        ModelTuning::from_model(&model, &nominal, &home, &broken, ok),
+        Err(TuningError::Reference)
+    );
+    assert_eq!(
+        ModelTuning::from_model(&model, &(nominal * 0.0), &home, &reference, ok),
+        Err(TuningError::HomeInertia)
+    );
+}
+
+/// A short version of the sweep of `cargo run --release --example arms`: the UR5 with 60
+/// standard parameters, ±30 % errors, a 2 kg payload unknown to the estimate, ±0.2 rad offsets.
+#[test]
+fn short_sweep_on_the_ur5_is_bounded_and_converges() {
+    let settings = SweepSettings {
+        runs: 3,
+        duration: 12.0,
+        ..SweepSettings::default()
+    };
+    let o = tuned::sweep(&Ur5Standard, &settings, |_| {});
+    assert_eq!(o.bounded, 3, "{o:?}");
+    assert_eq!(o.converged, 3, "{o:?}");
+    assert!(o.worst_final < 1e-3, "{o:?}");
+}
+
+/// The user's check: 20 s at 1 kHz on the UR5 with the payload the estimate starts without;
+/// the tuned law at its defaults against computed torque at the same bandwidth.
+#[test]
+fn tuned_law_is_ten_times_below_computed_torque_on_the_ur5() {
+    let model = Ur5;
+    let settings = TuningSettings::at_bandwidth(40.0);
+    let trajectory = tuned::reference::<Ur5, 6, 8>();
+    let offset = dynreg::Vector::<6>::from_fn(|j, _| if j % 2 == 0 { 0.05 } else { -0.05 });
+    let case = Case {
+        name: "user".into(),
+        duration: 20.0,
+        motion: Motion::Joint(trajectory),
+        q0: trajectory.sample(0.0).q + offset,
+        lambda0: model.nominal(),
+        lambda_final: Some(profile::payload_truth(&model)),
+        sampling: Sampling::Period(1e-3),
+        measurement: Measurement::EXACT,
+        torque_limit: None,
+    };
+    let plant = Plant::new(model, profile::payload_truth(&model));
+    let adaptive = tuned::run(&model, &plant, &case, settings).unwrap();
+    let ct = tuned::run_computed_torque(&model, &plant, &case, 40.0).unwrap();
+    let (a, c) = (tuned::final_rms(&adaptive, 5.0), tuned::final_rms(&ct, 5.0));
+    assert!(
+        a.is_finite() && c / a >= 10.0,
+        "adaptive {a:.3e}, computed torque {c:.3e}"
+    );
+}
