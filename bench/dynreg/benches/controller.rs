@@ -1,4 +1,5 @@
-//! One step of the sampled-data Nam controller (h = 1 ms) on the generated models, at the
+//! One step of the sampled-data Nam controller and of sampled Slotine–Li (forward Euler and
+//! the normalized update) (h = 1 ms) on the generated models, at the
 //! measurements of bench/states/NAME.txt. Each iteration runs one step per state (K steps);
 //! bench/table.py divides by K. The model is robots/panda: all 70 standard parameters uncertain.
 
@@ -77,8 +78,81 @@ fn bench_step<const N: usize, const P: usize, M: Manipulator<N, P> + Clone>(
     g.finish();
 }
 
+/// One step of sampled Slotine–Li, forward Euler against the normalized update
+/// (`control::normalized`), with the gains of `control::tuning` at ω = 40 rad/s.
+fn bench_slotine_li<const N: usize, const P: usize, M: Manipulator<N, P> + Clone>(
+    c: &mut Criterion,
+    robot: &str,
+    model: &M,
+) {
+    use dynreg::control::normalized::NormalizedSlotineLi;
+    use dynreg::control::slotine_li::SlotineLi;
+    use dynreg::control::tuning::{ModelTuning, TuningSettings};
+    let states = read_states::<N>(robot);
+    let k = states.states.len();
+    let group = format!("{robot}_slotine_li");
+    println!("meta {group} {} N={N} P={P} K={k}", M::NAME);
+    let mut g = c.benchmark_group(group);
+    dynreg_bench::flat(&mut g);
+    let q0 = states.states[0].q;
+    let reference = move || {
+        JointTrajectory(move |t: f64| JointSample {
+            q: q0.map(|x| x + 0.1 * t.sin()),
+            qd: Vector::<N>::from_element(0.1 * t.cos()),
+            qdd: Vector::<N>::from_element(-0.1 * t.sin()),
+        })
+    };
+    let samples: Vec<JointSample<N>> = states
+        .states
+        .iter()
+        .map(|x| JointSample {
+            q: x.q,
+            qd: x.qd,
+            qdd: Vector::<N>::zeros(),
+        })
+        .collect();
+    let gains = ModelTuning::from_model(
+        model,
+        &model.nominal(),
+        &q0,
+        &samples,
+        TuningSettings::at_bandwidth(40.0),
+    )
+    .expect("tuning");
+    let law = || {
+        SlotineLi::new(
+            model.clone(),
+            reference(),
+            gains.slotine_li_config(&model.nominal()),
+        )
+        .expect("config")
+    };
+    let mut euler = law().sampled(H).expect("period");
+    let mut normalized =
+        NormalizedSlotineLi::new(law(), H, gains.adaptation_cap(), model.nominal())
+            .expect("period");
+    let controllers: [(&str, &mut dyn SampledController<N, P>); 2] = [
+        ("slotine_li_step_euler", &mut euler),
+        ("slotine_li_step_normalized", &mut normalized),
+    ];
+    for (id, ctl) in controllers {
+        g.bench_function(id, |b| {
+            b.iter(|| {
+                ctl.reset(0.0, &states.states[0].q, &states.states[0].qd);
+                let mut t = 0.0;
+                for x in &states.states {
+                    black_box(&ctl.step(t, black_box(&x.q), black_box(&x.qd)));
+                    t += H;
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
 fn controller(c: &mut Criterion) {
     bench_step(c, "panda", &dynreg_robots::panda::Panda);
+    bench_slotine_li(c, "panda", &dynreg_robots::panda::Panda);
 }
 
 criterion_group! {

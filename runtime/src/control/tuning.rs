@@ -13,10 +13,10 @@
 //!   ([`normalized`](crate::control::normalized)) bounds the same stiffness off the reference,
 //!   where q̇r = q̇_d − Λe makes Y far larger than along it.
 //!
-//! Measured (the `tuning_study` example, docs/adaptive-control.md): with today's per-column
-//! Euclidean scaling, raising ω above 10 rad/s makes Slotine–Li run away on the UR5 and the Panda
-//! within the first 20 ms; with this scaling and the cap, ω = 40 rad/s at 1 kHz is bounded in
-//! every run.
+//! Measured (the `tuning_study` and `arms` examples, docs/adaptive-control.md): with Γ from
+//! Euclidean column norms and forward Euler, raising ω above 10 rad/s makes Slotine–Li run away
+//! on the UR5 and the Panda within the first 20 ms; with this scaling and the cap, ω = 40 rad/s
+//! at 1 kHz is bounded and converged in 8 of 8 UR5 sweep runs (60 standard parameters).
 
 use crate::control::reference::JointSample;
 use crate::control::slotine_li::SlotineLiConfig;
