@@ -120,17 +120,16 @@ fn bench_slotine_li<const N: usize, const P: usize, M: Manipulator<N, P> + Clone
     )
     .expect("tuning");
     let law = || {
-        SlotineLi::new(
-            model.clone(),
-            reference(),
-            gains.slotine_li_config(&model.nominal()),
-        )
-        .expect("config")
+        SlotineLi::new(model.clone(), gains.slotine_li_config(&model.nominal())).expect("config")
     };
-    let mut euler = law().sampled(H).expect("period");
-    let mut normalized =
-        NormalizedSlotineLi::new(law(), H, gains.adaptation_cap(), model.nominal())
-            .expect("period");
+    let mut euler = Controller::new(law(), reference())
+        .sampled(H)
+        .expect("period");
+    let normalized =
+        NormalizedSlotineLi::new(law(), gains.adaptation_cap(), model.nominal()).expect("cap");
+    let mut normalized = Controller::new(normalized, reference())
+        .sampled(H)
+        .expect("period");
     let controllers: [(&str, &mut dyn SampledController<N, P>); 2] = [
         ("slotine_li_step_euler", &mut euler),
         ("slotine_li_step_normalized", &mut normalized),
