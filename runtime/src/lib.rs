@@ -40,13 +40,16 @@
 extern crate std;
 
 pub mod control;
+pub mod derivatives;
 pub mod linalg;
+pub mod linearize;
 pub mod manipulator;
 pub mod math;
 #[cfg(feature = "std")]
 pub mod sim;
 
 // Model.
+pub use derivatives::Derivatives;
 pub use manipulator::{Manipulator, Matrix, PhysicalParameters, Vector};
 pub use nalgebra;
 

@@ -17,6 +17,9 @@
 //   known                       2 /      1 /     0 /     1
 //   regressor_slotine_li       14 /     10 /     0 /     6
 //   known_slotine_li            2 /      1 /     0 /     1
+//   inverse_dynamics_dq        19 /     10 /     4 /     7
+//   inverse_dynamics_dqd        6 /      2 /     1 /     0
+//   gravity_dq                  7 /      3 /     2 /     2
 //   tip_pose                    6 /      4 /     1 /     2
 //   tip_jacobian                8 /      6 /     1 /     4
 //   tip_jacobian_dot_qd        14 /      6 /     1 /     5
@@ -416,6 +419,105 @@ impl Planar2 {
         >::from_array_storage(
             ::dynreg::nalgebra::ArrayStorage([
                 [mul_addf(122.625, c_0, 8.125 * qddr_0), 0.0],
+            ]),
+        )
+    }
+    ///`inverse_dynamics_dq` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    ///
+    ///Cost: 19 multiplications, 10 additions, 4 negations; 7 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    pub fn inverse_dynamics_dq_f32(
+        &self,
+        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
+        qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
+        qdd: &::dynreg::nalgebra::SVector<f32, 2usize>,
+        lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        use ::dynreg::math::mul_addf;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let [[u_0, u_1]] = qdd.data.0;
+        let [[_, l_1]] = lambda.data.0;
+        let t0 = qd_0 + qd_1;
+        let t1 = 2.4525 * (mul_addf(s_0, c_1, c_0 * s_1) * l_1);
+        let t2 = 2.4525
+            * (l_1
+                * mul_addf(
+                    s_1,
+                    mul_addf(0.0509684, u_0, c_0),
+                    c_1 * mul_addf(-0.0509684, qd_0 * qd_0, s_0),
+                ));
+        ::dynreg::nalgebra::SMatrix::<
+            f32,
+            2,
+            2,
+        >::from_array_storage(
+            ::dynreg::nalgebra::ArrayStorage([
+                [-(t1 + mul_addf(122.625, s_0, 4.905 * (s_0 * l_1))), -t1],
+                [
+                    -mul_addf(
+                        0.125,
+                        l_1 * mul_addf(s_1, u_0 + u_1, t0 * (c_1 * t0)),
+                        t2,
+                    ),
+                    -t2,
+                ],
+            ]),
+        )
+    }
+    ///`inverse_dynamics_dqd` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    ///
+    ///Cost: 6 multiplications, 2 additions, 1 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    pub fn inverse_dynamics_dqd_f32(
+        &self,
+        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
+        qd: &::dynreg::nalgebra::SVector<f32, 2usize>,
+        lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        let [[_, q_1]] = q.data.0;
+        let (s_1, _) = ::dynreg::math::sincosf(q_1);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let [[_, l_1]] = lambda.data.0;
+        let t0 = s_1 * l_1;
+        let t1 = (qd_0 + qd_1) * t0;
+        let t2 = qd_0 * t0;
+        ::dynreg::nalgebra::SMatrix::<
+            f32,
+            2,
+            2,
+        >::from_array_storage(
+            ::dynreg::nalgebra::ArrayStorage([
+                [0.25 * (t2 - t1), 0.25 * t2],
+                [-(0.25 * t1), 0.0],
+            ]),
+        )
+    }
+    ///`gravity_dq` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    ///
+    ///Cost: 7 multiplications, 3 additions, 2 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    pub fn gravity_dq_f32(
+        &self,
+        q: &::dynreg::nalgebra::SVector<f32, 2usize>,
+        lambda: &::dynreg::nalgebra::SVector<f32, 2usize>,
+    ) -> ::dynreg::nalgebra::SMatrix<f32, 2usize, 2usize> {
+        use ::dynreg::math::mul_addf;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincosf_array([q_0, q_1]);
+        let [[_, l_1]] = lambda.data.0;
+        let t0 = s_0 * l_1;
+        let t1 = 2.4525 * mul_addf(c_0 * s_1, l_1, c_1 * t0);
+        let t2 = -t1;
+        ::dynreg::nalgebra::SMatrix::<
+            f32,
+            2,
+            2,
+        >::from_array_storage(
+            ::dynreg::nalgebra::ArrayStorage([
+                [-(mul_addf(122.625, s_0, 4.905 * t0) + t1), t2],
+                [t2, t2],
             ]),
         )
     }
@@ -902,6 +1004,101 @@ impl ::dynreg::Manipulator<2usize, 2usize> for Planar2 {
                     0.0,
                     0.0,
                 ],
+            ]),
+        )
+    }
+}
+#[allow(
+    clippy::approx_constant,
+    clippy::unreadable_literal,
+    clippy::too_many_lines,
+    clippy::many_single_char_names,
+    clippy::similar_names
+)]
+impl ::dynreg::Derivatives<2usize, 2usize> for Planar2 {
+    ///Cost: 19 multiplications, 10 additions, 4 negations; 7 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn inverse_dynamics_dq(
+        &self,
+        q: &::dynreg::Vector<2usize>,
+        qd: &::dynreg::Vector<2usize>,
+        qdd: &::dynreg::Vector<2usize>,
+        lambda: &::dynreg::Vector<2usize>,
+    ) -> ::dynreg::Matrix<2usize, 2usize> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let [[u_0, u_1]] = qdd.data.0;
+        let [[_, l_1]] = lambda.data.0;
+        let t0 = qd_0 + qd_1;
+        let t1 = 2.4525 * (mul_add(s_0, c_1, c_0 * s_1) * l_1);
+        let t2 = 2.4525
+            * (l_1
+                * mul_add(
+                    s_1,
+                    mul_add(0.0509683995922528, u_0, c_0),
+                    c_1 * mul_add(-0.0509683995922528, qd_0 * qd_0, s_0),
+                ));
+        ::dynreg::Matrix::<
+            2,
+            2,
+        >::from_array_storage(
+            ::dynreg::nalgebra::ArrayStorage([
+                [-(t1 + mul_add(122.625, s_0, 4.905 * (s_0 * l_1))), -t1],
+                [
+                    -mul_add(0.125, l_1 * mul_add(s_1, u_0 + u_1, t0 * (c_1 * t0)), t2),
+                    -t2,
+                ],
+            ]),
+        )
+    }
+    ///Cost: 6 multiplications, 2 additions, 1 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn inverse_dynamics_dqd(
+        &self,
+        q: &::dynreg::Vector<2usize>,
+        qd: &::dynreg::Vector<2usize>,
+        lambda: &::dynreg::Vector<2usize>,
+    ) -> ::dynreg::Matrix<2usize, 2usize> {
+        let [[_, q_1]] = q.data.0;
+        let (s_1, _) = ::dynreg::math::sincos(q_1);
+        let [[qd_0, qd_1]] = qd.data.0;
+        let [[_, l_1]] = lambda.data.0;
+        let t0 = s_1 * l_1;
+        let t1 = (qd_0 + qd_1) * t0;
+        let t2 = qd_0 * t0;
+        ::dynreg::Matrix::<
+            2,
+            2,
+        >::from_array_storage(
+            ::dynreg::nalgebra::ArrayStorage([
+                [0.25 * (t2 - t1), 0.25 * t2],
+                [-(0.25 * t1), 0.0],
+            ]),
+        )
+    }
+    ///Cost: 7 multiplications, 3 additions, 2 negations; 2 multiply–add pairs through `mul_add` (fused where the target has FMA).
+    #[inline]
+    fn gravity_dq(
+        &self,
+        q: &::dynreg::Vector<2usize>,
+        lambda: &::dynreg::Vector<2usize>,
+    ) -> ::dynreg::Matrix<2usize, 2usize> {
+        use ::dynreg::math::mul_add;
+        let [[q_0, q_1]] = q.data.0;
+        let [(s_0, c_0), (s_1, c_1)] = ::dynreg::math::sincos_array([q_0, q_1]);
+        let [[_, l_1]] = lambda.data.0;
+        let t0 = s_0 * l_1;
+        let t1 = 2.4525 * mul_add(c_0 * s_1, l_1, c_1 * t0);
+        let t2 = -t1;
+        ::dynreg::Matrix::<
+            2,
+            2,
+        >::from_array_storage(
+            ::dynreg::nalgebra::ArrayStorage([
+                [-(mul_add(122.625, s_0, 4.905 * t0) + t1), t2],
+                [t2, t2],
             ]),
         )
     }

@@ -75,6 +75,7 @@ fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
             c.mul, c.add, c.neg
         );
     }
+    let _ = write!(out, "{}", derivative_op_counts(&spec_model, &spec)?);
     let (fm, fa) = featherstone_rnea(n);
     let _ = writeln!(
         out,
@@ -94,6 +95,21 @@ fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
                 c.mul, c.add, c.neg
             );
         }
+    }
+    Ok(out)
+}
+
+/// The derivative functions' lines of the all-numeric model's table.
+fn derivative_op_counts(model: &Model, spec: &Spec) -> Result<String, String> {
+    let mut out = String::new();
+    let counts =
+        crate::derive::derivatives::nominal_op_counts(model, spec).map_err(|e| e.to_string())?;
+    for (name, c) in &counts {
+        let _ = writeln!(
+            out,
+            "  {name:<22} {:>6} / {:>6} / {:>5}",
+            c.mul, c.add, c.neg
+        );
     }
     Ok(out)
 }

@@ -425,6 +425,13 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         let fr = friction_poly.iter().map(|p| a.contract(p)).collect();
         push(&mut functions, "friction", n, 1, fr);
     }
+    functions.extend(super::derivatives::functions(
+        &mut g,
+        &sm,
+        &index,
+        &nominal_symbols,
+        direct,
+    ));
     let p = lambda.len();
     let reg_mass = regressor(&mut g, &tau_mass, &lambda);
     push(&mut functions, "regressor_mass", n, p, reg_mass);

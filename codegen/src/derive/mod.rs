@@ -2,6 +2,7 @@
 //! kinematics and Christoffel symbols over it.
 
 pub mod alg;
+pub mod derivatives;
 pub mod functions;
 pub mod rnea;
 

@@ -145,6 +145,21 @@ const SIGNATURES: &[Signature] = &[
         doc: "",
     },
     Signature {
+        name: "inverse_dynamics_dq",
+        args: &[Arg::Q, Arg::Qd, Arg::U("qdd"), Arg::Lambda],
+        doc: "",
+    },
+    Signature {
+        name: "inverse_dynamics_dqd",
+        args: &[Arg::Q, Arg::Qd, Arg::Lambda],
+        doc: "",
+    },
+    Signature {
+        name: "gravity_dq",
+        args: &[Arg::Q, Arg::Lambda],
+        doc: "",
+    },
+    Signature {
         name: "tip_pose",
         args: &[Arg::Q],
         doc: "",
@@ -165,6 +180,9 @@ const SIGNATURES: &[Signature] = &[
         doc: "",
     },
 ];
+
+/// The functions of `dynreg::Derivatives` (emitted in its own impl).
+const DERIVATIVES: [&str; 3] = ["inverse_dynamics_dq", "inverse_dynamics_dqd", "gravity_dq"];
 
 fn arg_of(var: Var, sig: &Signature) -> Option<(Arg, u16)> {
     let (arg, i) = match var {
@@ -527,6 +545,7 @@ pub fn emit_with(
     let mut inherent_fns = Vec::new();
     let mut symbol_fns = Vec::new();
     let mut single_fns = Vec::new();
+    let mut derivative_fns = Vec::new();
     let mut counts = Vec::new();
     for sig in SIGNATURES {
         let f = d
@@ -541,6 +560,7 @@ pub fn emit_with(
         match sig.name {
             "friction" => inherent_fns.push(e.tokens),
             "lambda_from_symbols" => symbol_fns.push(e.tokens),
+            name if DERIVATIVES.contains(&name) => derivative_fns.push(e.tokens),
             _ => trait_fns.push(e.tokens),
         }
     }
@@ -578,6 +598,11 @@ pub fn emit_with(
             const PARAM_NAMES: [&'static str; #p] = [#(#param_lits),*];
             const NOMINAL: [f64; #p] = [#(#nominal),*];
             #(#trait_fns)*
+        }
+
+        #[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::similar_names)]
+        impl ::dynreg::Derivatives<#n, #p> for #ty {
+            #(#derivative_fns)*
         }
 
         #[allow(clippy::approx_constant, clippy::unreadable_literal)]
