@@ -2,6 +2,7 @@
 //! planar arms, CSV and SVG output.
 
 pub mod compare;
+pub mod ilqr;
 pub mod scenario;
 pub mod svg;
 
