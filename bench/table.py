@@ -26,9 +26,12 @@ FUNCTIONS = [
     ("coriolis", "Coriolis vector", "rnea, g = 0, q̈ = 0"),
     ("regressor", "regressor", "computeJointTorqueRegressor"),
     ("fd", "forward dynamics", "aba"),
+    ("id_derivs", "∂τ/∂(q, q̇)", "computeRNEADerivatives"),
+    ("fd_derivs", "∂q̈/∂(q, q̇, τ)", "computeABADerivatives"),
+    ("gravity_derivs", "∂g/∂q", "computeGeneralizedGravityDerivatives"),
 ]
 # Required speed-up of dynreg over Pinocchio (project issue #6).
-TARGET = {"id": 5, "mass": 5, "gravity": 5, "regressor": 5}
+TARGET = {"id": 5, "mass": 5, "gravity": 5, "regressor": 5, "id_derivs": 5, "fd_derivs": 5}
 TARGET_SMALL = {"planar2": 10}
 CONTROLLER_TARGET_NS = 10_000
 
@@ -70,7 +73,10 @@ def collect(run):
 
 
 GENERATED_NAMES = {"inverse_dynamics": "id", "mass_matrix": "mass", "gravity": "gravity",
-                   "coriolis": "coriolis", "regressor": "regressor"}
+                   "coriolis": "coriolis", "regressor": "regressor",
+                   # ∂τ/∂(q, q̇) is two generated functions; their counts are summed.
+                   "inverse_dynamics_dq": "id_derivs", "inverse_dynamics_dqd": "id_derivs",
+                   "gravity_dq": "gravity_derivs"}
 
 
 def generated_ops(model):
@@ -79,14 +85,15 @@ def generated_ops(model):
     files = sorted(target.glob(f"release/build/dynreg-*/out/{model}.rs"), key=lambda p: p.stat().st_mtime)
     if not files:
         return []
-    out = []
+    out = {}
     for line in files[-1].read_text().splitlines()[:60]:
         if not line.startswith("//"):
             continue
         w = line[2:].replace("/", " ").split()
         if len(w) >= 3 and w[0] in GENERATED_NAMES and w[1].isdigit():
-            out.append((GENERATED_NAMES[w[0]], int(w[1]), int(w[2])))
-    return out
+            mul, add = out.get(GENERATED_NAMES[w[0]], (0, 0))
+            out[GENERATED_NAMES[w[0]]] = (mul + int(w[1]), add + int(w[2]))
+    return [(f, mul, add) for f, (mul, add) in out.items()]
 
 
 def read_runs():

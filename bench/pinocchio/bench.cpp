@@ -6,9 +6,11 @@
 // over repetitions of ns per call, one call per state, states cycled. BENCH_REPS (default 51) sets
 // the number of repetitions; each lasts about BENCH_REP_MS (default 2) milliseconds.
 
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/regressor.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/serialization.hpp>
@@ -271,6 +273,21 @@ void bench_robot(const std::string &root, const std::string &name) {
              }));
   print_time(name, "fd", "pinocchio", measure(k, [&](int t) {
                return pinocchio::aba(model, data, pq[t], pv[t], ptau[t])[0];
+             }));
+  // Analytical derivatives (Carpentier & Mansard 2018): dtau/dq and dtau/dv together; ddq/dq,
+  // ddq/dv and M^-1 together; dg/dq.
+  print_time(name, "id_derivs", "pinocchio", measure(k, [&](int t) {
+               pinocchio::computeRNEADerivatives(model, data, pq[t], pv[t], pa[t]);
+               return data.dtau_dq(0, n - 1) + data.dtau_dv(0, n - 1);
+             }));
+  print_time(name, "fd_derivs", "pinocchio", measure(k, [&](int t) {
+               pinocchio::computeABADerivatives(model, data, pq[t], pv[t], ptau[t]);
+               return data.ddq_dq(0, n - 1) + data.ddq_dv(0, n - 1) + data.Minv(0, n - 1);
+             }));
+  Mat dg = Mat::Zero(n, n);
+  print_time(name, "gravity_derivs", "pinocchio", measure(k, [&](int t) {
+               pinocchio::computeGeneralizedGravityDerivatives(model, data, pq[t], dg);
+               return dg(0, n - 1);
              }));
   if (!sym) return;
   std::vector<double> out(10 * n * n), D(n * n), c(n), g(n);

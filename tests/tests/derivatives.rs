@@ -58,27 +58,54 @@ fn velocities<const N: usize>(rng: &mut Rng) -> Vector<N> {
     })
 }
 
-fn against_differences<M, const N: usize, const P: usize, const S: usize>(module: &str, robot: M)
+/// A random state of a robot: λ at perturbed symbols, q, q̇ (away from 0), q̈.
+struct Point<const N: usize, const P: usize> {
+    lambda: Vector<P>,
+    q: Vector<N>,
+    qd: Vector<N>,
+    qdd: Vector<N>,
+}
+
+fn points<M, const N: usize, const P: usize, const S: usize>(
+    module: &str,
+    robot: &M,
+) -> Vec<Point<N, P>>
 where
-    M: Derivatives<N, P> + PhysicalParameters<S, P>,
+    M: PhysicalParameters<S, P>,
 {
     let (spec, _) = load(&robot_spec(module));
     let mut rng = Rng::new(0xd1ff_0000 + module.len() as u64);
-    for k in 0..4 {
+    (0..4)
+        .map(|_| {
+            let symbols = perturbed_symbols(&spec, &mut rng);
+            Point {
+                lambda: robot.lambda_from_symbols(&Vector::<S>::from_column_slice(&symbols)),
+                q: rng.vector::<N>(3.0),
+                qd: velocities::<N>(&mut rng),
+                qdd: rng.vector::<N>(3.0),
+            }
+        })
+        .collect()
+}
+
+/// ∂τ/∂q, ∂τ/∂q̇ and ∂g/∂q against central differences, and ∂τ/∂q̇ = 2C + diagonal.
+fn generated_against_differences<M, const N: usize, const P: usize, const S: usize>(
+    module: &str,
+    robot: M,
+) where
+    M: Derivatives<N, P> + PhysicalParameters<S, P>,
+{
+    for (k, x) in points(module, &robot).iter().enumerate() {
         let at = |what: &str| format!("{module} state {k}: {what}");
-        let symbols = perturbed_symbols(&spec, &mut rng);
-        let lambda = robot.lambda_from_symbols(&Vector::<S>::from_column_slice(&symbols));
-        let q = rng.vector::<N>(3.0);
-        let qd = velocities::<N>(&mut rng);
-        let qdd = rng.vector::<N>(3.0);
-        let tau_dq = robot.inverse_dynamics_dq(&q, &qd, &qdd, &lambda);
-        let reference = central(&q, |q| robot.inverse_dynamics(q, &qd, &qdd, &lambda));
+        let (q, qd, qdd, lambda) = (&x.q, &x.qd, &x.qdd, &x.lambda);
+        let tau_dq = robot.inverse_dynamics_dq(q, qd, qdd, lambda);
+        let reference = central(q, |q| robot.inverse_dynamics(q, qd, qdd, lambda));
         assert_close(&at("∂τ/∂q"), &tau_dq, &reference, FD_TOL);
-        let tau_dqd = robot.inverse_dynamics_dqd(&q, &qd, &lambda);
-        let reference = central(&qd, |qd| robot.inverse_dynamics(&q, qd, &qdd, &lambda));
+        let tau_dqd = robot.inverse_dynamics_dqd(q, qd, lambda);
+        let reference = central(qd, |qd| robot.inverse_dynamics(q, qd, qdd, lambda));
         assert_close(&at("∂τ/∂q̇"), &tau_dqd, &reference, FD_TOL);
         // ∂(C(q, q̇)q̇)/∂q̇ = 2·C(q, q̇) exactly; friction adds only to the diagonal.
-        let mut off_diagonal = tau_dqd - 2.0 * robot.coriolis_matrix(&q, &qd, &lambda);
+        let mut off_diagonal = tau_dqd - 2.0 * robot.coriolis_matrix(q, qd, lambda);
         off_diagonal.fill_diagonal(0.0);
         assert_close(
             &at("∂τ/∂q̇ − 2C off the diagonal"),
@@ -86,56 +113,75 @@ where
             &Matrix::<N, N>::zeros(),
             TOL * tau_dqd.amax().max(1.0),
         );
-        let g_dq = robot.gravity_dq(&q, &lambda);
-        let reference = central(&q, |q| robot.gravity(q, &lambda));
+        let g_dq = robot.gravity_dq(q, lambda);
+        let reference = central(q, |q| robot.gravity(q, lambda));
         assert_close(&at("∂g/∂q"), &g_dq, &reference, FD_TOL);
+    }
+}
 
-        // Forward dynamics at τ = ID(q, q̇, q̈) returns q̈, and its derivatives are the
-        // differences of the forward dynamics; at the nominal λ, since perturbed standard
-        // parameters need not give a positive definite D.
-        let lambda = robot.nominal();
-        let tau = robot.inverse_dynamics(&q, &qd, &qdd, &lambda);
+/// Forward dynamics at τ = ID(q, q̇, q̈) returns q̈, and its derivatives are the differences of
+/// the forward dynamics; at the nominal λ, since perturbed standard parameters need not give a
+/// positive definite D.
+fn forward_against_differences<M, const N: usize, const P: usize, const S: usize>(
+    module: &str,
+    robot: M,
+) where
+    M: Derivatives<N, P> + PhysicalParameters<S, P>,
+{
+    let lambda = &robot.nominal();
+    for (k, x) in points(module, &robot).iter().enumerate() {
+        let at = |what: &str| format!("{module} state {k}: {what}");
+        let (q, qd, qdd) = (&x.q, &x.qd, &x.qdd);
+        let tau = robot.inverse_dynamics(q, qd, qdd, lambda);
         let fd = robot
-            .forward_dynamics_derivatives(&q, &qd, &tau, &lambda)
+            .forward_dynamics_derivatives(q, qd, &tau, lambda)
             .expect("D positive definite");
-        assert_close(&at("q̈ of FD(ID(q̈))"), &fd.qdd, &qdd, TOL * 1e2);
+        assert_close(&at("q̈ of FD(ID(q̈))"), &fd.qdd, qdd, TOL * 1e2);
         let forward = |q: &Vector<N>, qd: &Vector<N>, tau: &Vector<N>| {
             robot
-                .forward_dynamics(q, qd, tau, &lambda)
+                .forward_dynamics(q, qd, tau, lambda)
                 .expect("D positive definite")
         };
-        assert_close(
-            &at("forward_dynamics"),
-            &forward(&q, &qd, &tau),
-            &fd.qdd,
-            TOL,
-        );
+        assert_close(&at("forward_dynamics"), &forward(q, qd, &tau), &fd.qdd, TOL);
         let fd_tol = FD_TOL * 10.0; // D⁻¹ amplifies both error terms by its condition
         assert_close(
             &at("∂q̈/∂q"),
             &fd.qdd_dq,
-            &central(&q, |q| forward(q, &qd, &tau)),
+            &central(q, |q| forward(q, qd, &tau)),
             fd_tol,
         );
         assert_close(
             &at("∂q̈/∂q̇"),
             &fd.qdd_dqd,
-            &central(&qd, |qd| forward(&q, qd, &tau)),
+            &central(qd, |qd| forward(q, qd, &tau)),
             fd_tol,
         );
         assert_close(
             &at("∂q̈/∂τ"),
             &fd.qdd_dtau,
-            &central(&tau, |tau| forward(&q, &qd, tau)),
+            &central(&tau, |tau| forward(q, qd, tau)),
             fd_tol,
         );
         assert_close(
             &at("D·∂q̈/∂τ"),
-            &(robot.mass_matrix(&q, &lambda) * fd.qdd_dtau),
+            &(robot.mass_matrix(q, lambda) * fd.qdd_dtau),
             &Matrix::<N, N>::identity(),
             TOL,
         );
-        linearized_step(&at("linearized step"), &robot, &q, &qd, &tau, &lambda);
+    }
+}
+
+fn linearization_against_differences<M, const N: usize, const P: usize, const S: usize>(
+    module: &str,
+    robot: M,
+) where
+    M: Derivatives<N, P> + PhysicalParameters<S, P>,
+{
+    let lambda = &robot.nominal();
+    for (k, x) in points(module, &robot).iter().enumerate() {
+        let tau = robot.inverse_dynamics(&x.q, &x.qd, &x.qdd, lambda);
+        let at = format!("{module} state {k}: linearized step");
+        linearized_step(&at, &robot, &x.q, &x.qd, &tau, lambda);
     }
 }
 
@@ -183,15 +229,31 @@ fn linearized_step<M, const N: usize, const P: usize>(
     }
 }
 
+macro_rules! for_every_robot {
+    ($test:ident) => {{
+        macro_rules! check {
+            ($module:ident, $ty:ident, $n:expr, $p:expr) => {{
+                use dynreg_robots::$module::$ty;
+                $test::<$ty, $n, $p, { $ty::NUM_SYMBOLS }>(stringify!($module), $ty);
+            }};
+        }
+        dynreg_robots::for_each_robot!(check);
+    }};
+}
+
 #[test]
-fn derivatives_match_central_differences() {
-    macro_rules! check {
-        ($module:ident, $ty:ident, $n:expr, $p:expr) => {{
-            use dynreg_robots::$module::$ty;
-            against_differences::<$ty, $n, $p, { $ty::NUM_SYMBOLS }>(stringify!($module), $ty);
-        }};
-    }
-    dynreg_robots::for_each_robot!(check);
+fn generated_derivatives_match_central_differences() {
+    for_every_robot!(generated_against_differences);
+}
+
+#[test]
+fn forward_dynamics_derivatives_match_central_differences() {
+    for_every_robot!(forward_against_differences);
+}
+
+#[test]
+fn linearization_matches_central_differences() {
+    for_every_robot!(linearization_against_differences);
 }
 
 fn numbers(v: &Value) -> Vec<f64> {

@@ -5,10 +5,10 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dynreg::Manipulator;
+use dynreg::{Derivatives, Manipulator};
 use dynreg_bench::{check, forward_dynamics, read_states, sincos_all, sincos_all_libm};
 
-fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
+fn bench_model<const N: usize, const P: usize, M: Derivatives<N, P>>(
     c: &mut Criterion,
     robot: &str,
     model: &M,
@@ -99,6 +99,35 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
                     black_box(&x.tau),
                     black_box(&lambda),
                 ));
+            }
+        })
+    });
+    // ∂τ/∂q and ∂τ/∂q̇ together, as computeRNEADerivatives computes them.
+    g.bench_function("id_derivs", |b| {
+        b.iter(|| {
+            for x in s {
+                let (q, qd, lambda) = (black_box(&x.q), black_box(&x.qd), black_box(&lambda));
+                black_box(&model.inverse_dynamics_dq(q, qd, black_box(&x.qdd), lambda));
+                black_box(&model.inverse_dynamics_dqd(q, qd, lambda));
+            }
+        })
+    });
+    g.bench_function("fd_derivs", |b| {
+        b.iter(|| {
+            for x in s {
+                black_box(&model.forward_dynamics_derivatives(
+                    black_box(&x.q),
+                    black_box(&x.qd),
+                    black_box(&x.tau),
+                    black_box(&lambda),
+                ));
+            }
+        })
+    });
+    g.bench_function("gravity_derivs", |b| {
+        b.iter(|| {
+            for x in s {
+                black_box(&model.gravity_dq(black_box(&x.q), black_box(&lambda)));
             }
         })
     });
