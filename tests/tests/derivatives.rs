@@ -7,7 +7,7 @@
 mod support;
 
 use dynreg::linearize::{Integrator, linearize};
-use dynreg::{Derivatives, Manipulator, Matrix, PhysicalParameters, Vector};
+use dynreg::{Derivatives, Matrix, PhysicalParameters, Vector};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use support::{Oracle, Rng, TOL, load, perturbed_symbols, robot_spec};
