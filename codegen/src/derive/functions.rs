@@ -48,11 +48,17 @@ pub enum FunctionId {
     TipJacobianDotQd,
     /// `lambda_from_symbols`.
     LambdaFromSymbols,
+    /// `inverse_dynamics_dq` (∂τ/∂q, of `Derivatives`).
+    InverseDynamicsDq,
+    /// `inverse_dynamics_dqd` (∂τ/∂q̇, of `Derivatives`).
+    InverseDynamicsDqd,
+    /// `gravity_dq` (∂g/∂q, of `Derivatives`).
+    GravityDq,
 }
 
 impl FunctionId {
     /// Every function, in the order the generated file lists them.
-    pub const ALL: [FunctionId; 17] = [
+    pub const ALL: [FunctionId; 20] = [
         FunctionId::InverseDynamics,
         FunctionId::MassMatrix,
         FunctionId::Coriolis,
@@ -70,6 +76,9 @@ impl FunctionId {
         FunctionId::TipJacobian,
         FunctionId::TipJacobianDotQd,
         FunctionId::LambdaFromSymbols,
+        FunctionId::InverseDynamicsDq,
+        FunctionId::InverseDynamicsDqd,
+        FunctionId::GravityDq,
     ];
 
     /// The function's name in the generated code (`NAME_f32` for its single-precision twin).
@@ -92,7 +101,18 @@ impl FunctionId {
             FunctionId::TipJacobian => "tip_jacobian",
             FunctionId::TipJacobianDotQd => "tip_jacobian_dot_qd",
             FunctionId::LambdaFromSymbols => "lambda_from_symbols",
+            FunctionId::InverseDynamicsDq => "inverse_dynamics_dq",
+            FunctionId::InverseDynamicsDqd => "inverse_dynamics_dqd",
+            FunctionId::GravityDq => "gravity_dq",
         }
+    }
+
+    /// Whether the function belongs to the `Derivatives` trait rather than `Manipulator`.
+    pub const fn is_derivative(self) -> bool {
+        matches!(
+            self,
+            FunctionId::InverseDynamicsDq | FunctionId::InverseDynamicsDqd | FunctionId::GravityDq
+        )
     }
 }
 
@@ -535,6 +555,13 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         let fr = friction_poly.iter().map(|p| a.contract(p)).collect();
         push(&mut functions, FunctionId::Friction, n, 1, fr);
     }
+    functions.extend(super::derivatives::functions(
+        &mut g,
+        &sm,
+        &index,
+        &nominal_symbols,
+        direct,
+    ));
     let p = lambda.len();
     let reg_mass = regressor(&mut g, &tau_mass, &lambda);
     push(&mut functions, FunctionId::RegressorMass, n, p, reg_mass);

@@ -146,6 +146,21 @@ const SIGNATURES: &[Signature] = &[
         doc: "",
     },
     Signature {
+        id: FunctionId::InverseDynamicsDq,
+        args: &[Arg::Q, Arg::Qd, Arg::U("qdd"), Arg::Lambda],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::InverseDynamicsDqd,
+        args: &[Arg::Q, Arg::Qd, Arg::Lambda],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::GravityDq,
+        args: &[Arg::Q, Arg::Lambda],
+        doc: "",
+    },
+    Signature {
         id: FunctionId::TipPose,
         args: &[Arg::Q],
         doc: "",
@@ -582,6 +597,7 @@ pub fn emit(
     let mut inherent_fns = Vec::new();
     let mut symbol_fns = Vec::new();
     let mut single_fns = Vec::new();
+    let mut derivative_fns = Vec::new();
     let mut counts = Vec::new();
     for sig in SIGNATURES {
         let f = d
@@ -596,6 +612,7 @@ pub fn emit(
         match sig.id {
             FunctionId::Friction => inherent_fns.push(e.tokens),
             FunctionId::LambdaFromSymbols => symbol_fns.push(e.tokens),
+            id if id.is_derivative() => derivative_fns.push(e.tokens),
             _ => trait_fns.push(e.tokens),
         }
     }
@@ -646,6 +663,11 @@ pub fn emit(
             };
             const NOMINAL: [f64; #p_lit] = [#(#nominal),*];
             #(#trait_fns)*
+        }
+
+        #[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::similar_names)]
+        impl ::dynreg::Derivatives<#n_lit, #p_lit> for #ty {
+            #(#derivative_fns)*
         }
 
         #[allow(clippy::approx_constant, clippy::unreadable_literal)]
