@@ -1,6 +1,6 @@
 //! The library entry points: [`generate_to_string`] and the build-script [`Builder`].
 
-use crate::derive::derive;
+use crate::derive::derive_model;
 use crate::emit::{Provenance, emit, fnv1a};
 pub use crate::spec::Error;
 use crate::spec::Spec;
@@ -36,7 +36,7 @@ fn generate_one(spec_path: &Path) -> Result<Generated, Error> {
     };
     let spec_bytes = read(spec_path)?;
     let urdf_bytes = read(&spec.urdf_path)?;
-    let derived = derive(&model, &spec)?;
+    let derived = derive_model(&model, &spec)?;
     let provenance = Provenance {
         spec: spec_display_name(spec_path),
         urdf: spec.urdf_as_written.clone(),

@@ -2,7 +2,7 @@
 //! order, the bodies after merging fixed joints, the standard-parameter table, every link frame
 //! and the warnings. A URDF that does not validate is an error (non-zero exit).
 
-use crate::derive::{derive, nominal_op_counts};
+use crate::derive::{base_parameters, derive, derive_model, nominal_op_counts};
 use crate::emit::op_counts;
 use crate::model::validate::kind_name;
 use crate::model::{Model, load_urdf};
@@ -81,7 +81,7 @@ fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
         "  (Featherstone's recursive Newton–Euler for n = {n}: {fm} / {fa})"
     );
     if args.spec.is_some() {
-        let derived = derive(&spec_model, &spec).map_err(|e| e.to_string())?;
+        let derived = derive_model(&spec_model, &spec).map_err(|e| e.to_string())?;
         let _ = writeln!(
             out,
             "\noperations of the generated functions, λ at run time ({} parameters):",
@@ -94,6 +94,74 @@ fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
                 c.mul, c.add, c.neg
             );
         }
+        out.push_str(&base_parameter_report(&spec_model, &spec)?);
+    }
+    Ok(out)
+}
+
+/// The base parameters of the spec's full λ: rank, each base parameter as its combination, the
+/// parameters that never enter, and how clearly the rank and the regroupings are determined.
+fn base_parameter_report(model: &Model, spec: &Spec) -> Result<String, String> {
+    let mut full = derive(model, spec).map_err(|e| e.to_string())?;
+    let bp = base_parameters(&mut full).map_err(|e| e.to_string())?;
+    let r = &bp.report;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "\nbase parameters: rank B = {} of P = {} (stacked regressor at {} random states)",
+        bp.b(),
+        bp.p_full(),
+        r.samples
+    );
+    for (i, name) in bp.names.iter().enumerate() {
+        let _ = writeln!(out, "  {i:>3}  {name}");
+    }
+    let names = |list: &[usize]| {
+        list.iter()
+            .map(|&k| bp.full_names[k].as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let regrouped: Vec<usize> = bp
+        .dependent
+        .iter()
+        .copied()
+        .filter(|k| !bp.unidentifiable.contains(k))
+        .collect();
+    let _ = writeln!(
+        out,
+        "  regrouped into the base parameters ({}): {}",
+        regrouped.len(),
+        names(&regrouped)
+    );
+    let _ = writeln!(
+        out,
+        "  unidentifiable, never enter ({}; {} structurally zero): {}",
+        bp.unidentifiable.len(),
+        r.structural_zero_columns,
+        names(&bp.unidentifiable)
+    );
+    let _ = writeln!(
+        out,
+        "  rank gap: dependent columns within {:.1e} of the base span, base columns at least {:.1e} away (unit columns)",
+        r.max_dependent_residual, r.min_base_residual
+    );
+    let _ = writeln!(
+        out,
+        "  condition number of the scaled base regressor: {:.3e}",
+        r.condition
+    );
+    let _ = writeln!(
+        out,
+        "  regroupings: {} fold to zero in the expression graph; all hold to {:.1e} (relative) at {} fresh random states",
+        r.structural, r.max_identity_error, r.verification_samples
+    );
+    for &(k, error) in &r.approximate {
+        let _ = writeln!(
+            out,
+            "  approximate: {} regroups only to {error:.1e} (geometry within a hair of a degenerate one, e.g. 1.5708 for π/2)",
+            bp.full_names[k]
+        );
     }
     Ok(out)
 }

@@ -34,6 +34,8 @@ pub struct Derived {
     /// the regressor with λ, because a joint placement depends on a symbol).
     pub direct: bool,
     pub functions: Vec<Function>,
+    /// For a base model: how λ (the base parameters) relates to the full λ.
+    pub base: Option<super::BaseParameters>,
 }
 
 /// How a variable reads its input value.
@@ -502,6 +504,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         gravity: spec.gravity,
         direct,
         functions,
+        base: None,
     })
 }
 

@@ -2,9 +2,11 @@
 //! kinematics and Christoffel symbols over it.
 
 pub mod alg;
+pub mod base;
 pub mod functions;
 pub mod rnea;
 
+pub use base::{BaseParameters, base_parameters, derive_model, reduce};
 pub use functions::{Derived, Function, Inputs, derive, nominal_op_counts};
 
 #[cfg(test)]

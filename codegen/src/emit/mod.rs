@@ -8,6 +8,7 @@
 //! compiles without warnings. Each function's operation count ([`op_counts`]) goes into the
 //! header and its doc; with [`EmitOptions::f32`] every function is repeated in single precision.
 
+mod base;
 mod print;
 
 use crate::derive::{Derived, Function};
@@ -545,13 +546,15 @@ pub fn emit_with(
         }
     }
     let struct_doc = format!(
-        "The generated model of robot {spec_name:?}: {n} joints, {p} parameters λ ({}), {s} physical symbols.",
+        "The generated model of robot {spec_name:?}: {n} joints, {p} {}parameters λ ({}), {s} physical symbols.",
+        if d.base.is_some() { "base " } else { "" },
         if d.direct {
             "inverse dynamics by Newton–Euler on λ"
         } else {
             "λ-evaluated functions contract the regressor with λ"
         }
     );
+    let base_items = d.base.as_ref().map(base::items);
     let file = quote! {
         #[doc = #struct_doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -567,6 +570,7 @@ pub fn emit_with(
             pub const NUM_SYMBOLS: usize = #s;
             /// Gravity in the base frame (m/s²).
             pub const GRAVITY: [f64; 3] = [#(#gravity),*];
+            #base_items
             #(#inherent_fns)*
             #(#single_fns)*
         }
@@ -606,6 +610,9 @@ pub fn emit_with(
     header.push_str(&format!(
         "// N = {n} joints, P = {p} parameters, S = {s} symbols\n"
     ));
+    if let Some(bp) = &d.base {
+        header.push_str(&base::header(bp));
+    }
     header.push_str(
         "// operations per call (multiplications / additions / negations / multiply-adds):\n",
     );

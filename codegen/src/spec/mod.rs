@@ -75,6 +75,8 @@ struct SpecFile {
     gravity: Option<[f64; 3]>,
     #[serde(default)]
     standard_bodies: bool,
+    #[serde(default)]
+    base_parameters: bool,
     #[serde(default, rename = "link")]
     links: Vec<LinkEntry>,
     #[serde(default, rename = "payload")]
@@ -244,6 +246,8 @@ pub struct Spec {
     /// Per model joint.
     pub joints: Vec<JointValues>,
     pub payloads: Vec<Payload>,
+    /// Generate the base-parameter model: λ = the base parameters (see `derive::base`).
+    pub base_parameters: bool,
 }
 
 impl Spec {
@@ -954,6 +958,7 @@ fn resolve(
         links,
         joints,
         payloads,
+        base_parameters: file.base_parameters,
     })
 }
 
