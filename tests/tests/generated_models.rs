@@ -87,13 +87,16 @@ where
         1e-14,
     );
 
-    // Each λ entry is the monomial its name spells, `a*b^2`, of the symbols.
+    // Each λ entry is what its name spells: a monomial of the symbols, `a*b^2`, or for a base
+    // model a combination of them, `a + 0.25*b - c`.
     let values = perturbed_symbols(&spec, &mut rng);
     let lambda = robot.lambda_from_symbols(&Vector::<S>::from_column_slice(&values));
-    for (k, name) in M::PARAM_NAMES.iter().enumerate() {
-        let monomial: f64 = name
-            .split('*')
+    let monomial = |name: &str, text: &str| -> f64 {
+        text.split('*')
             .map(|factor| {
+                if let Ok(coefficient) = factor.parse::<f64>() {
+                    return coefficient;
+                }
                 let (symbol, power) = match factor.rsplit_once('^') {
                     Some((symbol, power)) => {
                         (symbol, power.parse::<i32>().expect("an integer power"))
@@ -108,10 +111,21 @@ where
                     });
                 values[index].powi(power)
             })
-            .product();
+            .product()
+    };
+    for (k, name) in M::PARAM_NAMES.iter().enumerate() {
+        let (mut value, mut size) = (0.0, 0.0_f64);
+        for signed in name.split(" + ") {
+            for (j, term) in signed.split(" - ").enumerate() {
+                let sign = if j > 0 { -1.0 } else { 1.0 };
+                let v = sign * monomial(name, term);
+                value += v;
+                size = size.max(v.abs());
+            }
+        }
         assert!(
-            (lambda[k] - monomial).abs() <= 1e-12 * monomial.abs().max(1.0),
-            "{module}: λ[{k}] = {} but {name} = {monomial}",
+            (lambda[k] - value).abs() <= 1e-12 * size.max(1.0),
+            "{module}: λ[{k}] = {} but {name} = {value}",
             lambda[k]
         );
     }
