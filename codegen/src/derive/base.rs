@@ -426,17 +426,21 @@ pub fn base_parameters(d: &mut Derived) -> Result<BaseParameters, Error> {
     for &k in &regrouped {
         let j = dependent.iter().position(|&dk| dk == k).unwrap_or(0);
         let g: &mut Graph = &mut d.graph;
-        let folds = (0..n).all(|row| {
-            let mut acc = regressor[k * n + row];
-            for (i, &b) in base.iter().enumerate() {
-                if beta[i][j] != 0.0 {
-                    let c = g.constant(-beta[i][j]);
-                    let t = g.mul(c, regressor[b * n + row]);
-                    acc = g.add(acc, t);
+        let rows: Vec<NodeId> = (0..n)
+            .map(|row| {
+                let mut acc = regressor[k * n + row];
+                for (i, &b) in base.iter().enumerate() {
+                    if beta[i][j] != 0.0 {
+                        let c = g.constant(-beta[i][j]);
+                        let t = g.mul(c, regressor[b * n + row]);
+                        acc = g.add(acc, t);
+                    }
                 }
-            }
-            g.is_zero(acc)
-        });
+                acc
+            })
+            .collect();
+        // The clean-up's local algebra merges like terms of sums of products.
+        let folds = opt::optimize(g, &rows).iter().all(|&id| g.is_zero(id));
         if folds {
             report.structural += 1;
         }
@@ -561,4 +565,89 @@ pub fn derive_model(
         reduce(&mut derived, base);
     }
     Ok(derived)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::derive::Function;
+
+    /// Builds one regressor column from the graph, sin q and cos q.
+    type Column<'a> = &'a dyn Fn(&mut Graph, NodeId, NodeId) -> NodeId;
+
+    /// A one-joint model whose regressor columns are the given functions of sin q, cos q.
+    fn model(columns: &[Column<'_>]) -> Derived {
+        let mut graph = Graph::new();
+        let (s, c) = (graph.var(Var::Sin(0)), graph.var(Var::Cos(0)));
+        let outputs: Vec<NodeId> = columns.iter().map(|f| f(&mut graph, s, c)).collect();
+        let p = outputs.len();
+        let names: Vec<String> = (0..p).map(|k| format!("p{k}")).collect();
+        Derived {
+            graph,
+            joint_names: vec!["j".into()],
+            symbol_names: names.clone(),
+            symbol_nominal: vec![1.0; p],
+            lambda: (0..p).map(|k| vec![(k as u16, 1)]).collect(),
+            param_names: names,
+            nominal: vec![1.0; p],
+            gravity: [0.0, 0.0, -9.81],
+            direct: true,
+            functions: vec![Function {
+                name: "regressor",
+                rows: 1,
+                cols: p,
+                outputs,
+            }],
+            base: None,
+        }
+    }
+
+    #[test]
+    fn dependent_columns_regroup_with_exact_coefficients() {
+        let mut d = model(&[
+            &|_, s, _| s,
+            &|g, _, _| g.zero(),
+            &|_, _, c| c,
+            // 0.35²·s − c: dependent on p0 and p2.
+            &|g, s, c| {
+                let k = g.constant(0.1225);
+                let t = g.mul(k, s);
+                g.sub(t, c)
+            },
+        ]);
+        let bp = base_parameters(&mut d).unwrap();
+        assert_eq!(bp.base, [0, 2]);
+        assert_eq!(bp.dependent, [1, 3]);
+        assert_eq!(bp.unidentifiable, [1]);
+        assert_eq!(bp.names, ["p0 + 0.1225*p3", "p2 - p3"]);
+        assert_eq!(bp.report.structural_zero_columns, 1);
+        // p3's column minus 0.1225·p0 + p2 folds to zero in the graph.
+        assert_eq!(bp.report.structural, 1);
+        assert_eq!(
+            bp.map(&[1.0, 2.0, 3.0, 4.0]),
+            [1.0 + 0.1225 * 4.0, 3.0 - 4.0]
+        );
+    }
+
+    #[test]
+    fn a_rank_that_is_not_clear_is_an_error() {
+        // p1 = p0 + 1e-8·c: neither clearly dependent nor clearly independent.
+        let mut d = model(&[&|_, s, _| s, &|g, s, c| {
+            let k = g.constant(1e-8);
+            let t = g.mul(k, c);
+            g.add(s, t)
+        }]);
+        let error = base_parameters(&mut d).unwrap_err();
+        assert!(
+            error.message().contains("not clear at λ entry \"p1\""),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn a_zero_regressor_is_an_error() {
+        let mut d = model(&[&|g, _, _| g.zero()]);
+        let error = base_parameters(&mut d).unwrap_err();
+        assert!(error.message().contains("no parameter enters"), "{error}");
+    }
 }
