@@ -26,7 +26,13 @@ FUNCTIONS = [
     ("coriolis", "Coriolis vector", "rnea, g = 0, q̈ = 0"),
     ("regressor", "regressor", "computeJointTorqueRegressor"),
     ("fd", "forward dynamics", "aba"),
+    ("id_full", "inverse dynamics, all standard λ", "rnea"),
+    ("id_base", "inverse dynamics, base λ", "rnea"),
+    ("regressor_full", "regressor, all standard λ", "computeJointTorqueRegressor"),
+    ("regressor_base", "regressor, base λ", "computeJointTorqueRegressor"),
 ]
+# The Pinocchio (and SymPy) timing a base-parameter row is compared with.
+SAME_AS = {"id_full": "id", "id_base": "id", "regressor_full": "regressor", "regressor_base": "regressor"}
 # Required speed-up of dynreg over Pinocchio (project issue #6).
 TARGET = {"id": 5, "mass": 5, "gravity": 5, "regressor": 5}
 TARGET_SMALL = {"planar2": 10}
@@ -53,6 +59,9 @@ def collect(run):
             lines.append(line)
         elif line.startswith(("check ", "time ", "f32 ", "note ")):
             lines.append(line)
+        elif line.startswith("base "):
+            w = line.split()
+            meta.setdefault(w[1], {})["base"] = w[2]
     home = criterion_home()
     for robot, m in meta.items():
         k = int(m["K"])
@@ -66,6 +75,10 @@ def collect(run):
     for robot, m in meta.items():
         for f, n_mul, n_add in generated_ops(m["name"]):
             lines.append(f"ops {robot} {f} {n_mul} {n_add}")
+        if "base" in m:
+            for f, n_mul, n_add in generated_ops(m["base"]):
+                if f in ("id", "regressor"):
+                    lines.append(f"ops {robot} {f}_base {n_mul} {n_add}")
     (OUT / f"dynreg.{run}.txt").write_text("\n".join(lines) + "\n")
 
 
@@ -152,19 +165,27 @@ def print_table(robots):
         floor_c = times.get((robot, "sincos", "c"))
         for f, label, _ in FUNCTIONS:
             d = times.get((robot, f, "dynreg"))
-            p = floor_c if f == "sincos" else times.get((robot, f, "pinocchio"))
-            s = floor_c if f == "sincos" else times.get((robot, f, "sympy-c"))
+            if d is None and f in SAME_AS:
+                continue
+            p = floor_c if f == "sincos" else times.get((robot, SAME_AS.get(f, f), "pinocchio"))
+            s = floor_c if f == "sincos" else times.get((robot, SAME_AS.get(f, f), "sympy-c"))
             verdict = ""
             if f not in ("sincos", "sincos_libm") and d is not None:
                 need = TARGET_SMALL.get(robot, 5) if f in ("id", "mass", "gravity") else TARGET.get(f)
                 bad = []
-                if need and p is not None and p / d < need:
-                    bad.append(f"<{need}x Pin")
-                if s is not None and s <= d:
-                    bad.append("not < SymPy")
-                ours, theirs = OPS.get((robot, f)), ops.get((robot, {"id": "tau"}.get(f, f)))
-                if ours and theirs and total_ops(ours) >= total_ops(theirs):
-                    bad.append("ops >= SymPy")
+                if f in SAME_AS:
+                    # Base-parameter rows: the base function must not be slower than the full one.
+                    full = times.get((robot, f.replace("_base", "_full"), "dynreg"))
+                    if f.endswith("_base") and full is not None and d > full:
+                        bad.append("base slower than full")
+                else:
+                    if need and p is not None and p / d < need:
+                        bad.append(f"<{need}x Pin")
+                    if s is not None and s <= d:
+                        bad.append("not < SymPy")
+                    ours, theirs = OPS.get((robot, f)), ops.get((robot, {"id": "tau"}.get(f, f)))
+                    if ours and theirs and total_ops(ours) >= total_ops(theirs):
+                        bad.append("ops >= SymPy")
                 verdict = "missed: " + ", ".join(bad) if bad else "ok"
                 if bad:
                     slow.append(f"{robot} {label}: " + ", ".join(bad))

@@ -105,6 +105,77 @@ fn bench_model<const N: usize, const P: usize, M: Manipulator<N, P>>(
     g.finish();
 }
 
+/// The base-parameter model beside the full-λ one on the same states: `id_full`, `regressor_full`
+/// (the 10 standard parameters of every body), `id_base`, `regressor_base` (the B base
+/// parameters), in the robot's group. Prints `base ROBOT MODULE` for bench/table.py (operation
+/// counts) and checks that both give the same torque at λ_base = map(λ).
+fn bench_base<const N: usize, const P: usize, const B: usize, F, M>(
+    c: &mut Criterion,
+    robot: &str,
+    full: &F,
+    base: &M,
+    map: impl Fn(&dynreg::Vector<P>) -> dynreg::Vector<B>,
+) where
+    F: Manipulator<N, P>,
+    M: Manipulator<N, B>,
+{
+    let states = read_states::<N>(robot);
+    let (lf, lb) = (full.nominal(), map(&full.nominal()));
+    for x in &states.states {
+        let (a, b) = (
+            full.inverse_dynamics(&x.q, &x.qd, &x.qdd, &lf),
+            base.inverse_dynamics(&x.q, &x.qd, &x.qdd, &lb),
+        );
+        assert!(
+            (a - b).amax() <= 1e-12 * a.amax().max(1.0),
+            "{robot}: base and full torques differ"
+        );
+    }
+    println!("base {robot} {}", M::NAME);
+    let s = &states.states;
+    let mut g = c.benchmark_group(robot);
+    dynreg_bench::flat(&mut g);
+    g.bench_function("id_full", |b| {
+        b.iter(|| {
+            for x in s {
+                black_box(&full.inverse_dynamics(
+                    black_box(&x.q),
+                    black_box(&x.qd),
+                    black_box(&x.qdd),
+                    black_box(&lf),
+                ));
+            }
+        })
+    });
+    g.bench_function("regressor_full", |b| {
+        b.iter(|| {
+            for x in s {
+                black_box(&full.regressor(black_box(&x.q), black_box(&x.qd), black_box(&x.qdd)));
+            }
+        })
+    });
+    g.bench_function("id_base", |b| {
+        b.iter(|| {
+            for x in s {
+                black_box(&base.inverse_dynamics(
+                    black_box(&x.q),
+                    black_box(&x.qd),
+                    black_box(&x.qdd),
+                    black_box(&lb),
+                ));
+            }
+        })
+    });
+    g.bench_function("regressor_base", |b| {
+        b.iter(|| {
+            for x in s {
+                black_box(&base.regressor(black_box(&x.q), black_box(&x.qd), black_box(&x.qdd)));
+            }
+        })
+    });
+    g.finish();
+}
+
 /// Prints `f32 ROBOT FUNCTION ABS REL` lines: the largest |f32 − f64| of the generated f32 variant
 /// over the states, and that divided by the largest |f64| entry (normwise relative error), and
 /// times the f32 inverse dynamics.
@@ -186,6 +257,17 @@ fn dynamics(c: &mut Criterion) {
     bench_model(c, "planar2", &dynreg_bench::planar2_rigid::Planar2Rigid);
     bench_model(c, "ur5", &dynreg_robots::ur5_standard::Ur5Standard);
     bench_model(c, "panda", &dynreg_bench::panda_rigid::PandaRigid);
+    use dynreg_robots::{panda::Panda, panda_base::PandaBase, ur5_base::Ur5Base};
+    bench_base(
+        c,
+        "ur5",
+        &dynreg_robots::ur5_standard::Ur5Standard,
+        &Ur5Base,
+        |l| Ur5Base.base_from_full(l),
+    );
+    bench_base(c, "panda", &Panda, &PandaBase, |l| {
+        PandaBase.base_from_full(l)
+    });
     f32_variant!(c, "planar2", dynreg_bench::planar2_rigid::Planar2Rigid, 2);
     f32_variant!(c, "ur5", dynreg_robots::ur5_standard::Ur5Standard, 6);
     f32_variant!(c, "panda", dynreg_bench::panda_rigid::PandaRigid, 7);
