@@ -1,6 +1,6 @@
 //! The library entry points: [`generate_to_string`] and the build-script [`Builder`].
 
-use crate::derive::derive;
+use crate::derive::derive_model;
 use crate::emit::{EmitOptions, Provenance, emit, fnv1a};
 pub use crate::spec::Error;
 use crate::spec::Spec;
@@ -47,7 +47,7 @@ pub(crate) fn generate_one(spec_path: &Path, options: EmitOptions) -> Result<Gen
         "URDF",
     )?;
     let (spec_bytes, urdf_bytes) = (spec_bytes.as_bytes(), urdf_bytes.as_bytes());
-    let derived = derive(&model, &spec)?;
+    let derived = derive_model(&model, &spec)?;
     let shown = spec_path.display().to_string();
     crate::spec::limits::check_derived(&derived, &shown)?;
     let provenance = Provenance {

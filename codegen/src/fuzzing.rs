@@ -79,6 +79,8 @@ pub fn urdf(data: &[u8]) {
     let Ok(model) = parse_urdf(text, "fuzz.urdf") else {
         return;
     };
+    // The inspect report exists with the command line (feature `cli`, on for the fuzz crate).
+    #[cfg(feature = "cli")]
     let _ = crate::cli::inspect::report(&model);
     let _ = model.body_params();
     // The regressor is n × 10n: keep one run fast.

@@ -31,7 +31,10 @@ pub mod spec;
 pub mod write;
 
 pub use builder::{Builder, Error, Generated, generate_to_string, write_atomically};
-pub use derive::{Derived, FunctionId, Inputs, derive, nominal_op_counts};
+pub use derive::{
+    APPROXIMATE_LIMIT, BaseParameters, Derived, FunctionId, Inputs, Report, base_parameters,
+    derive, derive_model, nominal_op_counts, reduce,
+};
 pub use dynreg::ParamKind;
 pub use emit::op_counts;
 pub use expr::{NumPoly, OpCount};

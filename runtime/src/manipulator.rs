@@ -130,6 +130,10 @@ pub enum ParamKind {
     Symbol,
     /// A monomial of degree above one (m·cx, l2²) or of a symbol raised to a power: free.
     Product,
+    /// A base parameter of a base model that regroups several entries of the full λ (its name
+    /// is the combination, `link1.mcx + 0.5*link2.m`): free, since the physical constraints
+    /// hold on the full parameters, which a base model does not carry.
+    Combination,
 }
 
 /// Rigid-body dynamics of a manipulator, linear in a parameter vector λ ∈ R^P.

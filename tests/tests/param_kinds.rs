@@ -55,7 +55,7 @@ fn names_of(kind: ParamKind, bodies: &[String], joints: &[&str], spec: &Spec) ->
             .into_iter()
             .filter(|s| !s.contains('.'))
             .collect(),
-        ParamKind::Product => Vec::new(),
+        ParamKind::Product | ParamKind::Combination => Vec::new(),
     }
 }
 
@@ -68,13 +68,20 @@ fn check_kinds<M: Manipulator<N, P>, const N: usize, const P: usize>(module: &st
         .chain(spec.payloads.iter().map(|p| p.name.clone()))
         .collect();
     for (name, &kind) in M::PARAM_NAMES.iter().zip(&M::PARAM_KINDS) {
-        let product = name.contains('*') || name.contains('^');
+        // A base model's regrouped entry is named as its combination.
+        let combination = name.contains(" + ") || name.contains(" - ");
+        let product = !combination && (name.contains('*') || name.contains('^'));
+        assert_eq!(
+            combination,
+            kind == ParamKind::Combination,
+            "{module}: {name} is {kind:?}"
+        );
         assert_eq!(
             product,
             kind == ParamKind::Product,
             "{module}: {name} is {kind:?}"
         );
-        if !product {
+        if !product && !combination {
             let allowed = names_of(kind, &bodies, &M::JOINT_NAMES, &spec);
             assert!(
                 allowed.iter().any(|a| a == name),
@@ -87,7 +94,10 @@ fn check_kinds<M: Manipulator<N, P>, const N: usize, const P: usize>(module: &st
     for (i, a) in M::PARAM_KINDS.iter().enumerate() {
         let unnamed = matches!(
             a,
-            ParamKind::Product | ParamKind::Symbol | ParamKind::Origin { .. }
+            ParamKind::Product
+                | ParamKind::Combination
+                | ParamKind::Symbol
+                | ParamKind::Origin { .. }
         );
         assert!(
             unnamed || !M::PARAM_KINDS[..i].contains(a),
@@ -101,7 +111,12 @@ fn check_kinds<M: Manipulator<N, P>, const N: usize, const P: usize>(module: &st
         .iter()
         .filter(|r| matches!(r, ParameterRole::StandardBody { .. }))
         .count();
-    let standard_symbols = spec.symbols.iter().filter(|s| s.standard).count();
+    // A base model keeps no body whole: its constraints live on the full parameters.
+    let standard_symbols = if spec.base_parameters {
+        0
+    } else {
+        spec.symbols.iter().filter(|s| s.standard).count()
+    };
     assert_eq!(standard_bodies * 10, standard_symbols, "{module}");
 }
 
@@ -123,6 +138,11 @@ fn role_from_name(names: &[&str], i: usize) -> ParameterRole {
         n.rsplit_once('.')
             .map(|(b, f)| (b.to_string(), f.to_string()))
     };
+    // A base model's combination (`link1.mcx + 0.5*link2.m`) is free; read by its last
+    // name it would be taken for a mass.
+    if names[i].contains(" + ") || names[i].contains(" - ") {
+        return ParameterRole::Free;
+    }
     let Some((body, f)) = field(names[i]) else {
         return ParameterRole::Free;
     };

@@ -196,6 +196,8 @@ pub fn functions(
 
 /// Operation counts of the derivative functions of the all-numeric model (every parameter at its
 /// nominal value, folded into the constants), for `dynreg inspect`.
+// Read by `dynreg inspect` only.
+#[cfg_attr(not(feature = "cli"), allow(dead_code))]
 pub fn nominal_op_counts(
     model: &Model,
     spec: &Spec,

@@ -142,6 +142,8 @@ pub struct Derived {
     /// the regressor with λ, because a joint placement depends on a symbol).
     pub(crate) direct: bool,
     pub(crate) functions: Vec<Function>,
+    /// For a base model: how λ (the base parameters) relates to the full λ.
+    pub(crate) base: Option<super::BaseParameters>,
 }
 
 /// How a variable reads its input value.
@@ -189,6 +191,11 @@ impl Derived {
     /// Names of the entries of λ, as `PARAM_NAMES` lists them.
     pub fn param_names(&self) -> &[String] {
         &self.param_names
+    }
+
+    /// λ at the spec's nominal values, as `NOMINAL` lists it.
+    pub fn nominal(&self) -> &[f64] {
+        &self.nominal
     }
 
     /// Kinds of the entries of λ, as `PARAM_KINDS` lists them.
@@ -645,6 +652,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         gravity: spec.gravity,
         direct,
         functions,
+        base: None,
     })
 }
 

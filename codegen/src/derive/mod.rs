@@ -2,10 +2,12 @@
 //! kinematics and Christoffel symbols over it.
 
 pub mod alg;
+pub mod base;
 pub mod derivatives;
 pub mod functions;
 pub mod rnea;
 
+pub use base::{APPROXIMATE_LIMIT, BaseParameters, Report, base_parameters, derive_model, reduce};
 pub use functions::{Derived, Function, FunctionId, Inputs, derive, nominal_op_counts};
 
 #[cfg(test)]

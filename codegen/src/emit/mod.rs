@@ -8,6 +8,7 @@
 //! compiles without warnings. Each function's operation count ([`op_counts`]) goes into the
 //! header and its doc; with [`EmitOptions::f32`] every function is repeated in single precision.
 
+mod base;
 mod print;
 
 use crate::derive::{Derived, Function, FunctionId};
@@ -520,6 +521,7 @@ fn kind_tokens(kind: ParamKind) -> TokenStream {
         }
         ParamKind::Symbol => quote!(Symbol),
         ParamKind::Product => quote!(Product),
+        ParamKind::Combination => quote!(Combination),
     }
 }
 
@@ -617,7 +619,8 @@ pub fn emit(
         }
     }
     let struct_doc = format!(
-        " The generated model of robot {spec_name:?}: {n} joints, {p} parameters λ ({}), {s} physical symbols.",
+        " The generated model of robot {spec_name:?}: {n} joints, {p} {}parameters λ ({}), {s} physical symbols.",
+        if d.base.is_some() { "base " } else { "" },
         if d.direct {
             "inverse dynamics by Newton–Euler on λ"
         } else {
@@ -634,6 +637,7 @@ pub fn emit(
             }
         }
     });
+    let base_items = d.base.as_ref().map(base::items);
     let file = quote! {
         #[doc = #struct_doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -649,6 +653,7 @@ pub fn emit(
             pub const NUM_SYMBOLS: usize = #s_lit;
             /// Gravity in the base frame (m/s²).
             pub const GRAVITY: [f64; 3] = [#(#gravity),*];
+            #base_items
             #(#inherent_fns)*
         }
 
@@ -711,6 +716,9 @@ pub fn emit(
     }
     header.push_str(&line);
     header.push('\n');
+    if let Some(bp) = &d.base {
+        header.push_str(&base::header(bp));
+    }
     header.push_str(
         "// operations per call (multiplications / additions / negations / multiply-adds):\n",
     );

@@ -79,6 +79,8 @@ struct SpecFile {
     gravity: Option<[f64; 3]>,
     #[serde(default)]
     standard_bodies: bool,
+    #[serde(default)]
+    base_parameters: bool,
     #[serde(default, rename = "link")]
     links: Vec<LinkEntry>,
     #[serde(default, rename = "payload")]
@@ -270,6 +272,8 @@ pub struct Spec {
     pub joints: Vec<JointValues>,
     /// The payloads, in file order.
     pub payloads: Vec<Payload>,
+    /// Generate the base-parameter model: λ = the base parameters (see `derive::base`).
+    pub base_parameters: bool,
 }
 
 impl Spec {
@@ -1064,6 +1068,7 @@ fn resolve(
         links,
         joints,
         payloads,
+        base_parameters: file.base_parameters,
     })
 }
 

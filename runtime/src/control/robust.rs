@@ -153,7 +153,8 @@ impl<const P: usize> PhysicalSet<P> {
                 | ParamKind::ComInertia { .. }
                 | ParamKind::Origin { .. }
                 | ParamKind::Symbol
-                | ParamKind::Product => ParameterRole::Free,
+                | ParamKind::Product
+                | ParamKind::Combination => ParameterRole::Free,
             };
         }
         for i in 0..P {
