@@ -1,4 +1,4 @@
-//! The two-link planar arm of the paper (SPEC §1) against its closed-form dynamics.
+//! The two-link planar arm of the paper (docs/paper.md §6) against its closed-form dynamics.
 
 mod numeric_support;
 

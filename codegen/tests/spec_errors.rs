@@ -1,5 +1,5 @@
 //! robot.toml: every error path names the file, the thing and the field; and the declarations of
-//! issue 3 §1 that the shipped robots do not exercise (uncertain angles through their sine and
+//! the spec reference (docs/robot-toml.md) that the shipped robots do not exercise (uncertain angles through their sine and
 //! cosine, bound inertias and payload frames) give the model they describe.
 
 use dynreg_codegen::Spec;

@@ -1,4 +1,4 @@
-//! The case the paper skips (SPEC.md §1, §5): a 2 kg point mass at the tip of link 2, simulated
+//! The case the paper skips (docs/paper.md §6.4, §9): a 2 kg point mass at the tip of link 2, simulated
 //! faithfully (the plant is planar2 with link 2's standard parameters, so the payload also moves
 //! link 2's centre of mass), under
 //!
@@ -23,7 +23,7 @@ const STANDARD_DURATION: f64 = 60.0;
 /// Which standard parameters the law adapts.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Adapted {
-    /// m, m·cx, Izz (SPEC §5's three).
+    /// m, m·cx, Izz (the three of docs/paper.md §9).
     Three,
     /// m, m·cx, m·cy, Izz.
     Four,

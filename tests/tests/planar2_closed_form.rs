@@ -42,32 +42,32 @@ fn points() -> Vec<Point> {
         .collect()
 }
 
-/// Ψ̃_D(q, u), Ψ_C(q, q̇), Ψ_g(q) of SPEC.md §2 for λ = [I2, m2], columns in that order.
+/// Ψ̃_D(q, u), Ψ_C(q, q̇), Ψ_g(q) of docs/paper.md §6.3 for λ = [I2, m2], columns in that order.
 fn paper_regressors(p: &Point) -> (Matrix<2, 2>, Matrix<2, 2>, Matrix<2, 2>) {
     let (q1, q2) = (p.q[0], p.q[1]);
     let (qd1, qd2) = (p.qd[0], p.qd[1]);
     let (u1, u2) = (p.u[0], p.u[1]);
     let (c1, s2, c2, c12) = (q1.cos(), q2.sin(), q2.cos(), (q1 + q2).cos());
-    // Typo 3 corrected: Ψ̃_D(2,2) has ½ l1 l2 c2 u1, not ¼.
+    // Typo T4 of docs/paper.md §11.1 corrected: Ψ̃_D(2,2) has ½ l1 l2 c2 u1, not ¼.
     let mass = Matrix::<2, 2>::new(
         u1 + u2,
         0.25 * L2 * L2 * (u1 + u2) + L1 * L2 * c2 * (u1 + 0.5 * u2) + L1 * L1 * u1,
         u1 + u2,
         0.25 * L2 * L2 * (u1 + u2) + 0.5 * L1 * L2 * c2 * u1,
     );
-    // Typo 5 corrected: the q̇1² term of row 2 carries s2.
+    // Typo T6 of docs/paper.md §11.1 corrected: the q̇1² term of row 2 carries s2.
     let coriolis = Matrix::<2, 2>::new(
         0.0,
         -L1 * L2 * s2 * (0.5 * qd2 * qd2 + qd1 * qd2),
         0.0,
         0.5 * L1 * L2 * s2 * qd1 * qd1,
     );
-    // Typo 4 corrected: (½ l2 c12 + l1 c1) g.
+    // Typo T5 of docs/paper.md §11.1 corrected: (½ l2 c12 + l1 c1) g.
     let gravity = Matrix::<2, 2>::new(0.0, (0.5 * L2 * c12 + L1 * c1) * G, 0.0, 0.5 * L2 * c12 * G);
     (mass, coriolis, gravity)
 }
 
-/// D̃u + C̃ + g̃ with typo 2 corrected: g̃ = [½ m1 l1 g c1, 0], not 0.
+/// D̃u + C̃ + g̃ with typo T3 of docs/paper.md §11.1 corrected: g̃ = [½ m1 l1 g c1, 0], not 0.
 fn paper_known(p: &Point) -> Vector<2> {
     Vector::<2>::new(
         (I1 + 0.25 * M1 * L1 * L1) * p.u[0] + 0.5 * M1 * L1 * G * p.q[0].cos(),
@@ -125,7 +125,7 @@ fn the_printed_typos_would_be_caught() {
     );
 }
 
-/// D, C, g and the Christoffel matrix of SPEC.md §1 at λ = [I2, m2].
+/// D, C, g and the Christoffel matrix of docs/paper.md §6.2 at λ = [I2, m2].
 /// D, C, g and the Christoffel matrix of the closed-form Lagrangian at λ = [I2, m2].
 fn lagrangian(p: &Point, i2: f64, m2: f64) -> (Matrix<2, 2>, Vector<2>, Vector<2>, Matrix<2, 2>) {
     let closed = closed_form::Planar2;

@@ -298,7 +298,7 @@ fn tilted_spec() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/specs/tilted/robot.toml")
 }
 
-/// Joint origin angles declared through their sine and cosine (issue 3 §1): the elbow's pitch,
+/// Joint origin angles declared through their sine and cosine (docs/robot-toml.md): the elbow's pitch,
 /// below a tilted fixed joint, and the yaw of a joint whose roll is a quarter turn.
 #[test]
 fn uncertain_joint_origin_angles_match_the_oracle() {

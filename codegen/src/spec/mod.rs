@@ -4,7 +4,7 @@
 //! Symbols are numbered in this order (their declaration order): `[[link]]` entries in file order
 //! (each one's `uncertain` fields as listed, or its 10 standard parameters), then the bodies of
 //! `standard_bodies = true` in joint order, then `[[payload]]`, then `[[joint]]`, then
-//! `[[symbol]]` entries. See `docs` in the crate README for the format.
+//! `[[symbol]]` entries. The format is docs/robot-toml.md.
 //!
 //! - Friction: joint i adds viscous·q̇ᵢ + coulomb·sign(q̇ᵢ) to `coriolis`, with sign(0) = 0 (a
 //!   joint at rest feels no Coulomb torque); nominals default to the URDF's

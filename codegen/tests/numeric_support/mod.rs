@@ -103,7 +103,7 @@ impl Builder {
     }
 }
 
-/// The paper's two-link planar arm (SPEC §1): l1 = l2 = 0.5, m1 = 50, I1 = 5, m2 = 30, I2 = 3,
+/// The paper's two-link planar arm (docs/paper.md §6): l1 = l2 = 0.5, m1 = 50, I1 = 5, m2 = 30, I2 = 3,
 /// COMs at mid-link, both joints about z, and a fixed `tip` frame at the end of link 2.
 pub fn planar2() -> Model {
     let z = [0.0, 0.0, 0.0];

@@ -184,7 +184,7 @@ impl Manipulator<2, 2> for Planar2 {
     fn gravity(&self, q: &Vector<2>, lambda: &Vector<2>) -> Vector<2> {
         gravity(q, Self::link2(lambda))
     }
-    /// SPEC §2, Ψ̃_D.
+    /// docs/paper.md §6.3, Ψ̃_D.
     fn regressor_mass(&self, q: &Vector<2>, u: &Vector<2>) -> Matrix<2, 2> {
         let c2 = q[1].cos();
         let s = u[0] + u[1];
@@ -195,7 +195,7 @@ impl Manipulator<2, 2> for Planar2 {
             L2 * L2 / 4.0 * s + L1 * L2 * c2 * u[0] / 2.0,
         )
     }
-    /// SPEC §2, Ψ_C.
+    /// docs/paper.md §6.3, Ψ_C.
     fn regressor_coriolis(&self, q: &Vector<2>, qd: &Vector<2>) -> Matrix<2, 2> {
         let s2 = q[1].sin();
         Matrix::<2, 2>::new(
@@ -205,7 +205,7 @@ impl Manipulator<2, 2> for Planar2 {
             L1 * L2 * s2 * qd[0] * qd[0] / 2.0,
         )
     }
-    /// SPEC §2, Ψ_g.
+    /// docs/paper.md §6.3, Ψ_g.
     fn regressor_gravity(&self, q: &Vector<2>) -> Matrix<2, 2> {
         let c1 = q[0].cos();
         let c12 = (q[0] + q[1]).cos();
