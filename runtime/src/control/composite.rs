@@ -357,19 +357,6 @@ where
             Estimator::Gradient { .. } => 0.0,
         }
     }
-
-    fn output(
-        desired: &DesiredMotion<N>,
-        tr: &Tracking<N, P>,
-        lambda: &Vector<P>,
-    ) -> ControlOutput<N, P> {
-        ControlOutput {
-            torque: tr.torque,
-            q_desired: desired.q,
-            lambda_hat: *lambda,
-            status: tr.status,
-        }
-    }
 }
 
 impl<M, const N: usize, const P: usize> ContinuousLaw<N, P> for Composite<M, N, P>
@@ -417,7 +404,7 @@ where
         let Some((tr, pr)) = self.evaluate(q, qd, desired, state) else {
             return (slotine_li::not_finite(desired, &state.lambda), ds);
         };
-        let mut out = Self::output(desired, &tr, &state.lambda);
+        let mut out = tr.output(desired, &state.lambda);
         let tracking = &self.config.tracking;
         let a = self.config.filter_bandwidth;
         ds.momentum_regressor = (pr.terms.momentum_regressor - state.momentum_regressor) * a;
@@ -505,7 +492,7 @@ where
         let Some((tr, pr)) = self.evaluate(q, qd, desired, state) else {
             return slotine_li::not_finite(desired, &state.lambda);
         };
-        let mut out = Self::output(desired, &tr, &state.lambda);
+        let mut out = tr.output(desired, &state.lambda);
         let h = discrete.period;
         let direction = self.combined(&tr, &pr);
         let cfg = &self.config;

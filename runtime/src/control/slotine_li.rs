@@ -177,6 +177,19 @@ pub struct Tracking<const N: usize, const P: usize> {
     pub status: Status,
 }
 
+impl<const N: usize, const P: usize> Tracking<N, P> {
+    /// What the law returns for this evaluation: the tracking torque and its status, with the
+    /// estimate `lambda` in force.
+    pub fn output(&self, desired: &DesiredMotion<N>, lambda: &Vector<P>) -> ControlOutput<N, P> {
+        ControlOutput {
+            torque: self.torque,
+            q_desired: desired.q,
+            lambda_hat: *lambda,
+            status: self.status,
+        }
+    }
+}
+
 /// The tracking term τ = Y(q, q̇, q̇r, q̈r)λ̂ + known − K_D s of `config` at λ̂ = `lambda`, then
 /// limited by the modifications' saturation; a non-finite τ is replaced by the one at λ̂(0) (or
 /// zero). `None` when the measurement or the desired motion is not finite.
@@ -265,19 +278,6 @@ where
     fn raw_rate(&self, tr: &Tracking<N, P>) -> Vector<P> {
         (tr.regressor.transpose() * tr.sliding.s).component_mul(&self.config.gamma) * -1.0
     }
-
-    fn output(
-        desired: &DesiredMotion<N>,
-        tr: &Tracking<N, P>,
-        lambda: &Vector<P>,
-    ) -> ControlOutput<N, P> {
-        ControlOutput {
-            torque: tr.torque,
-            q_desired: desired.q,
-            lambda_hat: *lambda,
-            status: tr.status,
-        }
-    }
 }
 
 impl<M, const N: usize, const P: usize> ContinuousLaw<N, P> for SlotineLi<M, N, P>
@@ -316,7 +316,7 @@ where
         let Some(tr) = tracking(&self.model, &self.config, q, qd, desired, &state.lambda) else {
             return (not_finite(desired, &state.lambda), ds);
         };
-        let mut out = Self::output(desired, &tr, &state.lambda);
+        let mut out = tr.output(desired, &state.lambda);
         let raw = self.raw_rate(&tr);
         let adjusted = self.config.modifications.continuous_rate(
             &self.model,
@@ -355,7 +355,7 @@ where
         let Some(tr) = tracking(&self.model, &self.config, q, qd, desired, &state.lambda) else {
             return not_finite(desired, &state.lambda);
         };
-        let mut out = Self::output(desired, &tr, &state.lambda);
+        let mut out = tr.output(desired, &state.lambda);
         let increment = self.raw_rate(&tr) * *h;
         let adjusted = self.config.modifications.sampled_update(
             &self.model,
