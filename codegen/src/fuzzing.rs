@@ -61,7 +61,7 @@ fn exercise_robot(robot: &Robot, data: &[u8]) {
     let n = robot.dof();
     let (q, v, a) = (state(data, n, 0), state(data, n, 1), state(data, n, 2));
     let _ = robot.mass_matrix(&q);
-    let _ = robot.coriolis(&q, &v);
+    let _ = robot.coriolis_and_friction(&q, &v);
     let _ = robot.gravity_torque(&q);
     let _ = robot.inverse_dynamics(&q, &v, &a);
     let _ = robot.regressor(&q, &v, &a);

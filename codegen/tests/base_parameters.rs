@@ -103,7 +103,7 @@ fn check(what: &str, model: &Model, spec: &Spec, seed: u64) -> BaseParameters {
         for f in [
             FunctionId::InverseDynamics,
             FunctionId::MassMatrix,
-            FunctionId::Coriolis,
+            FunctionId::CoriolisAndFriction,
             FunctionId::CoriolisMatrix,
             FunctionId::Gravity,
             FunctionId::Friction,
@@ -120,8 +120,8 @@ fn check(what: &str, model: &Model, spec: &Spec, seed: u64) -> BaseParameters {
         }
         for f in [
             FunctionId::Regressor,
-            FunctionId::RegressorMass,
-            FunctionId::RegressorCoriolis,
+            FunctionId::RegressorMassTimes,
+            FunctionId::RegressorCoriolisAndFriction,
             FunctionId::RegressorGravity,
             FunctionId::RegressorSlotineLi,
         ] {

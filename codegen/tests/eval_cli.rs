@@ -117,7 +117,11 @@ fn output_matches_the_numeric_robot() {
     for (p, r) in input["points"].as_array().unwrap().iter().zip(results) {
         let (q, v, a) = (numbers(&p["q"]), numbers(&p["v"]), numbers(&p["a"]));
         assert_rows("M", &matrix_rows(&r["M"]), &robot.mass_matrix(&q));
-        assert_close("c", &numbers(&r["c"]), robot.coriolis(&q, &v).as_slice());
+        assert_close(
+            "c",
+            &numbers(&r["c"]),
+            robot.coriolis_and_friction(&q, &v).as_slice(),
+        );
         assert_close("g", &numbers(&r["g"]), robot.gravity_torque(&q).as_slice());
         let tau = robot.inverse_dynamics(&q, &v, &a);
         assert_close("tau", &numbers(&r["tau"]), tau.as_slice());

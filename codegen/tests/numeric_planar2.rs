@@ -73,7 +73,7 @@ proptest! {
         let r = robot();
         let cf = closed_form(&q, &v);
         assert_close_m("M", &r.mass_matrix(&q), &cf.m, TOL);
-        assert_close("c", r.coriolis(&q, &v).as_slice(), cf.c.as_slice(), TOL);
+        assert_close("c", r.coriolis_and_friction(&q, &v).as_slice(), cf.c.as_slice(), TOL);
         assert_close("g", r.gravity_torque(&q).as_slice(), cf.g.as_slice(), TOL);
         let tau = &cf.m * DVector::from_column_slice(&a) + &cf.c + &cf.g;
         assert_close("tau", r.inverse_dynamics(&q, &v, &a).as_slice(), tau.as_slice(), TOL);
@@ -157,7 +157,7 @@ proptest! {
         let r = plain.with_extras(&extras).unwrap();
         let mut tau = plain.inverse_dynamics(&q, &v, &a);
         let mut m = plain.mass_matrix(&q);
-        let mut c = plain.coriolis(&q, &v);
+        let mut c = plain.coriolis_and_friction(&q, &v);
         for i in 0..2 {
             let e = &extras[i];
             let friction = e.viscous * v[i] + e.coulomb * v[i].signum();
@@ -167,9 +167,9 @@ proptest! {
         }
         assert_close("tau", r.inverse_dynamics(&q, &v, &a).as_slice(), tau.as_slice(), TOL);
         assert_close_m("M", &r.mass_matrix(&q), &m, TOL);
-        assert_close("c", r.coriolis(&q, &v).as_slice(), c.as_slice(), TOL);
+        assert_close("c", r.coriolis_and_friction(&q, &v).as_slice(), c.as_slice(), TOL);
         assert_close("g", r.gravity_torque(&q).as_slice(), plain.gravity_torque(&q).as_slice(), TOL);
-        let sum = r.mass_matrix(&q) * DVector::from_column_slice(&a) + r.coriolis(&q, &v) + r.gravity_torque(&q);
+        let sum = r.mass_matrix(&q) * DVector::from_column_slice(&a) + r.coriolis_and_friction(&q, &v) + r.gravity_torque(&q);
         assert_close("M a + c + g", r.inverse_dynamics(&q, &v, &a).as_slice(), sum.as_slice(), 1e-10);
     }
 }
@@ -185,13 +185,13 @@ fn coulomb_friction_is_zero_at_rest() {
     let q = [0.3, -0.4];
     assert_close(
         "c at rest",
-        r.coriolis(&q, &[0.0, 0.0]).as_slice(),
+        r.coriolis_and_friction(&q, &[0.0, 0.0]).as_slice(),
         &[0.0, 0.0],
         TOL,
     );
     assert_close(
         "c",
-        r.coriolis(&q, &[0.0, -0.0]).as_slice(),
+        r.coriolis_and_friction(&q, &[0.0, -0.0]).as_slice(),
         &[0.0, 0.0],
         TOL,
     );

@@ -69,7 +69,7 @@ proptest! {
     #[test]
     fn torque_splits_into_m_a_plus_c_plus_g((q, v, a) in state()) {
         let r = robot();
-        let sum = r.mass_matrix(&q) * DVector::from_column_slice(&a) + r.coriolis(&q, &v) + r.gravity_torque(&q);
+        let sum = r.mass_matrix(&q) * DVector::from_column_slice(&a) + r.coriolis_and_friction(&q, &v) + r.gravity_torque(&q);
         assert_close("tau", r.inverse_dynamics(&q, &v, &a).as_slice(), sum.as_slice(), 1e-10);
     }
 
@@ -103,7 +103,7 @@ proptest! {
         let h = 1e-6;
         let m_dot = (r.mass_matrix(&shifted(&q, &v, h)) - r.mass_matrix(&shifted(&q, &v, -h))) / (2.0 * h);
         let vv = DVector::from_column_slice(&v);
-        let lhs = vv.dot(&r.coriolis(&q, &v));
+        let lhs = vv.dot(&r.coriolis_and_friction(&q, &v));
         let rhs = 0.5 * vv.dot(&(m_dot * &vv));
         assert_close("q̇ᵀc", &[lhs], &[rhs], 1e-6);
     }

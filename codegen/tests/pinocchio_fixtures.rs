@@ -128,7 +128,7 @@ fn check(path: &Path) -> Vec<String> {
         compare(
             &mut errors,
             &at("c"),
-            &column(robot.coriolis(&q, &v).as_slice().to_vec()),
+            &column(robot.coriolis_and_friction(&q, &v).as_slice().to_vec()),
             &column(numbers(&p["c"], "c")),
         );
         compare(

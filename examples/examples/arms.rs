@@ -77,7 +77,7 @@ where
         duration: 20.0,
         motion: Motion::Joint(trajectory),
         q0: trajectory.sample(0.0).q + offset,
-        lambda0: model.nominal(),
+        lambda_hat0: model.nominal(),
         lambda_final: Some(profile::payload_truth(model)),
         sampling: Sampling::Period(1e-3),
         measurement: Measurement::EXACT,

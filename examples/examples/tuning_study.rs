@@ -165,7 +165,7 @@ impl<M: Manipulator<N, P>, const N: usize, const P: usize> ContinuousLaw<N, P>
     }
 
     fn estimate<'a>(&'a self, state: &'a SlotineLiState<N, P>) -> &'a Vector<P> {
-        &state.lambda
+        &state.lambda_hat
     }
 
     fn initial(
@@ -175,7 +175,7 @@ impl<M: Manipulator<N, P>, const N: usize, const P: usize> ContinuousLaw<N, P>
         _qd0: &Vector<N>,
         _desired: &mut dyn FnMut() -> DesiredMotion<N>,
     ) -> SlotineLiState<N, P> {
-        SlotineLiState::initial(&self.law.config().lambda0)
+        SlotineLiState::initial(&self.law.config().lambda_hat0)
     }
 
     fn derivative(
@@ -210,11 +210,11 @@ impl<M: Manipulator<N, P>, const N: usize, const P: usize> SampledLaw<N, P>
     ) -> ControlOutput<N, P> {
         let cfg = *self.law.config();
         let h = *h;
-        let Some(tr) = tracking(self.law.model(), &cfg, q, qd, desired, &state.lambda) else {
+        let Some(tr) = tracking(self.law.model(), &cfg, q, qd, desired, &state.lambda_hat) else {
             return ControlOutput {
                 torque: Vector::zeros(),
                 q_desired: desired.q,
-                lambda_hat: state.lambda,
+                lambda_hat: state.lambda_hat,
                 status: Status {
                     input_not_finite: true,
                     ..Status::default()
@@ -224,7 +224,7 @@ impl<M: Manipulator<N, P>, const N: usize, const P: usize> SampledLaw<N, P>
         let mut out = ControlOutput {
             torque: tr.torque,
             q_desired: desired.q,
-            lambda_hat: state.lambda,
+            lambda_hat: state.lambda_hat,
             status: tr.status,
         };
         let y = tr.regressor;
@@ -255,13 +255,13 @@ impl<M: Manipulator<N, P>, const N: usize, const P: usize> SampledLaw<N, P>
         let adjusted = cfg.modifications.sampled_update(
             self.law.model(),
             q,
-            &state.lambda,
+            &state.lambda_hat,
             &increment,
             h,
             s.norm(),
             tr.status.torque_saturated,
         );
-        state.lambda = adjusted.value;
+        state.lambda_hat = adjusted.value;
         out.status.adaptation_projected = adjusted.projected;
         out
     }
@@ -277,7 +277,7 @@ fn case<M: Manipulator<N, P>, const N: usize, const P: usize>(
     let truth = profile::payload_truth(model);
     let mut rng = Rng::new(17 + index as u64 * 0x9E37_79B9);
     let mut sym = || 2.0 * rng.uniform() - 1.0;
-    let (lambda0, offset) = if index == 0 {
+    let (lambda_hat0, offset) = if index == 0 {
         (
             model.nominal(),
             Vector::<N>::from_fn(|j, _| if j % 2 == 0 { 0.05 } else { -0.05 }),
@@ -294,7 +294,7 @@ fn case<M: Manipulator<N, P>, const N: usize, const P: usize>(
             duration: seconds,
             motion: Motion::Joint(traj),
             q0: traj.sample(0.0).q + offset,
-            lambda0,
+            lambda_hat0,
             lambda_final: Some(truth),
             sampling: Sampling::Period(1e-3),
             measurement: Measurement::EXACT,
@@ -319,7 +319,7 @@ where
     let (case, truth) = case(model, traj, index, seconds);
     let plant = Plant::new(model.clone(), truth);
     let trace = if matches!(law, Law::SlotineLi | Law::SlotineLiRobust) {
-        let mut cfg = SlotineLiConfig::new(s.omega, 1.0, 1.0, case.lambda0);
+        let mut cfg = SlotineLiConfig::new(s.omega, 1.0, 1.0, case.lambda_hat0);
         cfg.kd = profile::home_inertia(model) * s.omega;
         cfg.gamma = gamma_vector(model, s, &traj);
         cfg.modifications = if s.robust || law == Law::SlotineLiRobust {
@@ -579,7 +579,7 @@ where
     let traj = trajectory(profile::home::<M, N, P>(), s);
     let (case, truth) = case(model, traj, index, 20.0);
     let plant = Plant::new(model.clone(), truth);
-    let mut cfg = SlotineLiConfig::new(s.omega, 1.0, 1.0, case.lambda0);
+    let mut cfg = SlotineLiConfig::new(s.omega, 1.0, 1.0, case.lambda_hat0);
     cfg.kd = profile::home_inertia(model) * s.omega;
     cfg.gamma = gamma_vector(model, s, &traj);
     let reference = JointTrajectory(move |t| traj.sample(t));
@@ -600,7 +600,7 @@ where
     println!("diverged at {:?}", t.diverged_at);
     let q0 = case.q0;
     let d_true = model.mass_matrix(&q0, &truth);
-    let d_hat = model.mass_matrix(&q0, &case.lambda0);
+    let d_hat = model.mass_matrix(&q0, &case.lambda_hat0);
     let (e_true, _) = dynreg::linalg::jacobi_eigen(&d_true);
     let (e_hat, _) = dynreg::linalg::jacobi_eigen(&d_hat);
     let (e_home, _) = dynreg::linalg::jacobi_eigen(&profile::home_inertia(model));

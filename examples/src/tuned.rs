@@ -77,7 +77,7 @@ where
     };
     let gains = tuning(model, settings)?;
     let reference = JointTrajectory(move |t| trajectory.sample(t));
-    let law = SlotineLi::new(model.clone(), gains.slotine_li_config(&case.lambda0))
+    let law = SlotineLi::new(model.clone(), gains.slotine_li_config(&case.lambda_hat0))
         .map_err(|e| e.to_string())?;
     let peak = run::trajectory_torque_peak(model, &trajectory, &model.nominal(), case.duration);
     let bounds = SaneBounds::around(
@@ -114,7 +114,8 @@ where
     };
     let gains = Gains::decoupled(bandwidth, 1.0).map_err(|e| e.to_string())?;
     let reference = JointTrajectory(move |t| trajectory.sample(t));
-    let ct = ComputedTorque::new(model.clone(), gains, case.lambda0).map_err(|e| e.to_string())?;
+    let ct =
+        ComputedTorque::new(model.clone(), gains, case.lambda_hat0).map_err(|e| e.to_string())?;
     let mut ct = Controller::new(ct, reference)
         .sampled(h)
         .map_err(|e| e.to_string())?;
@@ -185,7 +186,7 @@ pub fn sweep_case<M: Manipulator<N, P>, const N: usize, const P: usize>(
 ) -> Case<N, P> {
     let mut rng = Rng::new(settings.seed.wrapping_add(index as u64 * 0x9E37_79B9));
     let mut symmetric = || 2.0 * rng.uniform() - 1.0;
-    let lambda0 = model
+    let lambda_hat0 = model
         .nominal()
         .map(|x| x * (1.0 + settings.parameter_error * symmetric()));
     let trajectory = reference::<M, N, P>();
@@ -196,7 +197,7 @@ pub fn sweep_case<M: Manipulator<N, P>, const N: usize, const P: usize>(
         duration: settings.duration,
         motion: Motion::Joint(trajectory),
         q0,
-        lambda0,
+        lambda_hat0,
         lambda_final: Some(profile::payload_truth(model)),
         sampling: Sampling::Period(1e-3),
         measurement: Measurement::EXACT,

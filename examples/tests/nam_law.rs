@@ -55,7 +55,7 @@ fn state_round_trips_through_its_flat_form() {
         counter += 1.0;
         counter
     };
-    s.lambda = Vector::<2>::from_fn(|_, _| next());
+    s.lambda_hat = Vector::<2>::from_fn(|_, _| next());
     s.chi_q = Matrix::<2, 2>::from_fn(|_, _| next());
     s.chi_v = Matrix::<2, 2>::from_fn(|_, _| next());
     s.free_q = Vector::<2>::from_fn(|_, _| next());
@@ -101,7 +101,7 @@ fn perturbed_linear_model(form: AdaptationForm, reference_is_joint: bool) {
             },
             4 + n,
         );
-        let mut previous = (initial.lambda - truth).norm();
+        let mut previous = (initial.lambda_hat - truth).norm();
         let mut worst_identity = 0.0_f64;
         for k in 1..=300 {
             let (t0, t1) = ((k - 1) as f64 * 0.02, k as f64 * 0.02);
@@ -112,7 +112,7 @@ fn perturbed_linear_model(form: AdaptationForm, reference_is_joint: bool) {
                         let qd = Vector::<2>::new(yy[2], yy[3]);
                         let s = NamState::<2, 2>::read(&yy[4..]);
                         let (ev, ds) = nam(t, &q, &qd, &s);
-                        let qdd = ev.u + ev.psi * (s.lambda - truth);
+                        let qdd = ev.u + ev.psi * (s.lambda_hat - truth);
                         dy[..2].copy_from_slice(qd.as_slice());
                         dy[2..4].copy_from_slice(qdd.as_slice());
                         ds.write(&mut dy[4..]);
@@ -138,9 +138,9 @@ fn perturbed_linear_model(form: AdaptationForm, reference_is_joint: bool) {
                     "t = {t1}: relative ‖R − (HHᵀ + δ0 I)⁻¹‖ = {gap}"
                 );
             }
-            let identity = (ev.xi - s.chi_q * (s.lambda - truth)).norm();
+            let identity = (ev.xi - s.chi_q * (s.lambda_hat - truth)).norm();
             worst_identity = worst_identity.max(identity);
-            let error = (s.lambda - truth).norm();
+            let error = (s.lambda_hat - truth).norm();
             assert!(
                 error <= previous + 1e-9,
                 "t = {t1}: ‖Δλ‖ {error} > {previous}"

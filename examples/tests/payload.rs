@@ -152,7 +152,7 @@ fn indefinite_mass_matrix_holds_adaptation_and_uses_the_fallback() {
     let v = scenario::v_ext(0.5);
     let u = scenario::paper_gains().feedback(&q, &qd) + v;
     let expected = Planar2.mass_matrix(&q, &fallback) * u
-        + Planar2.coriolis(&q, &qd, &fallback)
+        + Planar2.coriolis_and_friction(&q, &qd, &fallback)
         + Planar2.gravity(&q, &fallback);
     assert!((out.torque - expected).norm() < 1e-9 * expected.norm());
 

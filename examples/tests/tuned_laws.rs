@@ -23,7 +23,7 @@ fn gains_follow_the_documented_formulas() {
     let settings = TuningSettings::at_bandwidth(30.0);
     let t = ModelTuning::from_model(&model, &nominal, &home, &reference, settings).unwrap();
     let d_home = model.mass_matrix(&home, &nominal);
-    assert_eq!(t.lambda, dynreg::Matrix::<2, 2>::identity() * 30.0);
+    assert_eq!(t.sliding_gain, dynreg::Matrix::<2, 2>::identity() * 30.0);
     assert!((t.kd - d_home * 30.0).amax() <= 1e-12 * d_home.amax());
     // Independently: the explicit inverse instead of the Cholesky solve.
     let d_inv = d_home.try_inverse().unwrap();
@@ -121,7 +121,7 @@ fn tuned_law_is_ten_times_below_computed_torque_on_the_ur5() {
         duration: 20.0,
         motion: Motion::Joint(trajectory),
         q0: trajectory.sample(0.0).q + offset,
-        lambda0: model.nominal(),
+        lambda_hat0: model.nominal(),
         lambda_final: Some(profile::payload_truth(&model)),
         sampling: Sampling::Period(1e-3),
         measurement: Measurement::EXACT,

@@ -137,6 +137,29 @@ pub enum ParamKind {
 }
 
 /// Rigid-body dynamics of a manipulator, linear in a parameter vector λ ∈ R^P.
+///
+/// One notation for the whole project (the laws' docs use these symbols). A tilde marks the part
+/// that does not depend on λ (the spec's known parameters); F(q̇;λ) is the joint friction.
+///
+/// | method | symbol | identity | shape |
+/// |---|---|---|---|
+/// | `inverse_dynamics` | τ | D(q;λ)q̈ + c(q,q̇;λ) + g(q;λ) | N |
+/// | `mass_matrix` | D(q;λ) | rotor inertia included; symmetric positive definite | N×N |
+/// | `coriolis_and_friction` | c(q,q̇;λ) | C(q,q̇;λ)q̇ + F(q̇;λ) | N |
+/// | `coriolis_matrix` | C(q,q̇;λ) | Christoffel form: Ḋ − 2C skew-symmetric; no friction | N×N |
+/// | `gravity` | g(q;λ) | τ at rest | N |
+/// | `regressor_mass_times` | Ψ̃_D(q,u) | Ψ̃_D·λ + D̃(q)u = D(q;λ)u | N×P |
+/// | `regressor_coriolis_and_friction` | Ψ_C(q,q̇) | Ψ_C·λ + c̃ = c(q,q̇;λ) | N×P |
+/// | `regressor_gravity` | Ψ_g(q) | Ψ_g·λ + g̃ = g(q;λ) | N×P |
+/// | `regressor` | Ψ(q,q̇,u) | Ψ̃_D + Ψ_C + Ψ_g, so τ = Ψ(q,q̇,q̈)λ + `known` | N×P |
+/// | `known` | κ(q,q̇,u) | D̃(q)u + c̃(q,q̇) + g̃(q) | N |
+/// | `regressor_slotine_li` | Y(q,q̇,q̇r,q̈r) | Y·λ + κ_Y = Dq̈r + Cq̇r + F(q̇) + g | N×P |
+/// | `known_slotine_li` | κ_Y(q,q̇,q̇r,q̈r) | the λ-free part of the line above | N |
+/// | `tip_pose` | G(q) | tip frame in the base frame | SE(3) |
+/// | `tip_jacobian` | J(q) | linear rows first, world-aligned | 6×N |
+/// | `tip_jacobian_dot_qd` | J̇q̇ | ẍ_tip = Jq̈ + J̇q̇ | 6 |
+///
+/// Sums of these carry their parts' subscripts: Ψ_Cg = Ψ_C + Ψ_g is the regressor of c + g.
 pub trait Manipulator<const N: usize, const P: usize> {
     /// The robot's name (from its spec).
     const NAME: &'static str;
@@ -155,7 +178,7 @@ pub trait Manipulator<const N: usize, const P: usize> {
         Vector::<P>::from_column_slice(&Self::NOMINAL)
     }
 
-    /// Inverse dynamics τ = D(q;λ)q̈ + C(q,q̇;λ) + g(q;λ) (friction included).
+    /// Inverse dynamics τ = D(q;λ)q̈ + c(q,q̇;λ) + g(q;λ) (friction included in c).
     fn inverse_dynamics(
         &self,
         q: &Vector<N>,
@@ -165,23 +188,24 @@ pub trait Manipulator<const N: usize, const P: usize> {
     ) -> Vector<N>;
     /// Joint-space inertia matrix D(q;λ), rotor inertia included.
     fn mass_matrix(&self, q: &Vector<N>, lambda: &Vector<P>) -> Matrix<N, N>;
-    /// Coriolis, centrifugal and friction torques C(q,q̇;λ), without gravity.
-    fn coriolis(&self, q: &Vector<N>, qd: &Vector<N>, lambda: &Vector<P>) -> Vector<N>;
+    /// Coriolis, centrifugal and friction torques c(q,q̇;λ) = C(q,q̇;λ)q̇ + F(q̇;λ), without gravity.
+    fn coriolis_and_friction(&self, q: &Vector<N>, qd: &Vector<N>, lambda: &Vector<P>)
+    -> Vector<N>;
     /// Christoffel-form Coriolis matrix: `coriolis_matrix·q̇` is the Coriolis/centrifugal part of
-    /// `coriolis` (friction excluded) and Ḋ − 2·coriolis_matrix is skew-symmetric.
+    /// `coriolis_and_friction` (friction excluded) and Ḋ − 2·coriolis_matrix is skew-symmetric.
     fn coriolis_matrix(&self, q: &Vector<N>, qd: &Vector<N>, lambda: &Vector<P>) -> Matrix<N, N>;
     /// Gravity torques g(q;λ).
     fn gravity(&self, q: &Vector<N>, lambda: &Vector<P>) -> Vector<N>;
 
     /// Ψ̃_D(q,u): Ψ̃_D·λ = (D(q;λ) − D̃(q))·u.
-    fn regressor_mass(&self, q: &Vector<N>, u: &Vector<N>) -> Matrix<N, P>;
-    /// Ψ_C(q,q̇): Ψ_C·λ = C(q,q̇;λ) − C̃(q,q̇).
-    fn regressor_coriolis(&self, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N, P>;
+    fn regressor_mass_times(&self, q: &Vector<N>, u: &Vector<N>) -> Matrix<N, P>;
+    /// Ψ_C(q,q̇): Ψ_C·λ = c(q,q̇;λ) − c̃(q,q̇).
+    fn regressor_coriolis_and_friction(&self, q: &Vector<N>, qd: &Vector<N>) -> Matrix<N, P>;
     /// Ψ_g(q): Ψ_g·λ = g(q;λ) − g̃(q).
     fn regressor_gravity(&self, q: &Vector<N>) -> Matrix<N, P>;
     /// Ψ̃_D(q,u) + Ψ_C(q,q̇) + Ψ_g(q).
     fn regressor(&self, q: &Vector<N>, qd: &Vector<N>, u: &Vector<N>) -> Matrix<N, P>;
-    /// The λ-free part D̃(q)u + C̃(q,q̇) + g̃(q).
+    /// The λ-free part κ = D̃(q)u + c̃(q,q̇) + g̃(q).
     fn known(&self, q: &Vector<N>, qd: &Vector<N>, u: &Vector<N>) -> Vector<N>;
 
     /// Slotine–Li regressor: D(q)q̈r + C(q,q̇)q̇r + F(q̇) + g(q) = Y·λ + `known_slotine_li`, with C the

@@ -47,7 +47,7 @@ impl Manipulator<1, 3> for Pendulum {
     fn mass_matrix(&self, _q: &Vector<1>, l: &Vector<3>) -> Matrix<1, 1> {
         Matrix::<1, 1>::new(l[0] + MOTOR)
     }
-    fn coriolis(&self, _q: &Vector<1>, qd: &Vector<1>, l: &Vector<3>) -> Vector<1> {
+    fn coriolis_and_friction(&self, _q: &Vector<1>, qd: &Vector<1>, l: &Vector<3>) -> Vector<1> {
         Vector::<1>::new(l[2] * qd[0])
     }
     fn coriolis_matrix(&self, _q: &Vector<1>, _qd: &Vector<1>, _l: &Vector<3>) -> Matrix<1, 1> {
@@ -56,10 +56,10 @@ impl Manipulator<1, 3> for Pendulum {
     fn gravity(&self, q: &Vector<1>, l: &Vector<3>) -> Vector<1> {
         Vector::<1>::new(l[1] * G * q[0].sin())
     }
-    fn regressor_mass(&self, _q: &Vector<1>, u: &Vector<1>) -> Matrix<1, 3> {
+    fn regressor_mass_times(&self, _q: &Vector<1>, u: &Vector<1>) -> Matrix<1, 3> {
         Matrix::<1, 3>::new(u[0], 0.0, 0.0)
     }
-    fn regressor_coriolis(&self, _q: &Vector<1>, qd: &Vector<1>) -> Matrix<1, 3> {
+    fn regressor_coriolis_and_friction(&self, _q: &Vector<1>, qd: &Vector<1>) -> Matrix<1, 3> {
         Matrix::<1, 3>::new(0.0, 0.0, qd[0])
     }
     fn regressor_gravity(&self, q: &Vector<1>) -> Matrix<1, 3> {
@@ -388,7 +388,7 @@ fn non_finite_measurements_give_zero_torque_and_no_adaptation() {
     let out = sampled.step(0.0, &Vector::<1>::new(f64::NAN), &Vector::zeros());
     assert!(out.status.input_not_finite);
     assert_eq!(out.torque, Vector::<1>::zeros());
-    assert_eq!(sampled.state().lambda, wrong());
+    assert_eq!(sampled.state().lambda_hat, wrong());
     let law = composite(composite_config(Estimator::Gradient {
         prediction_weight: 1.0,
     }))
@@ -408,7 +408,7 @@ fn invalid_configurations_are_refused() {
     cfg.gamma[1] = 0.0;
     assert_eq!(slotine_li(cfg).err(), Some(ConfigError::AdaptationGain));
     let mut cfg = sl_config();
-    cfg.lambda0[2] = f64::NAN;
+    cfg.lambda_hat0[2] = f64::NAN;
     assert_eq!(slotine_li(cfg).err(), Some(ConfigError::InitialEstimate));
     let mut cfg = sl_config();
     cfg.modifications.dead_zone = Some(DeadZone { width: -1.0 });

@@ -7,12 +7,12 @@
 // operations per call (multiplications / additions / negations / multiply-adds):
 //   inverse_dynamics           19 /     12 /     0 /     9
 //   mass_matrix                 4 /      5 /     0 /     3
-//   coriolis                    7 /      2 /     0 /     1
+//   coriolis_and_friction       7 /      2 /     0 /     1
 //   coriolis_matrix             6 /      2 /     1 /     0
 //   gravity                     7 /      3 /     0 /     2
 //   friction                    0 /      0 /     0 /     0
-//   regressor_mass              6 /      4 /     0 /     3
-//   regressor_coriolis          6 /      2 /     0 /     1
+//   regressor_mass_times        6 /      4 /     0 /     3
+//   regressor_coriolis_and_friction      6 /      2 /     0 /     1
 //   regressor_gravity           4 /      2 /     0 /     2
 //   regressor                  14 /      9 /     0 /     6
 //   known                       2 /      1 /     0 /     1
@@ -45,7 +45,7 @@ impl Planar2 {
     pub const NUM_SYMBOLS: usize = 2;
     /// Gravity in the base frame (m/s²).
     pub const GRAVITY: [f64; 3] = [0.0, -9.81, 0.0];
-    /// Joint friction F(q̇; λ) = viscous·q̇ + coulomb·sign(q̇), sign(0) = 0 (part of `coriolis`).
+    /// Joint friction F(q̇; λ) = viscous·q̇ + coulomb·sign(q̇), sign(0) = 0 (part of `coriolis_and_friction`).
     ///
     /// Cost: 0 multiplications, 0 additions, 0 negations; 0 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
@@ -127,7 +127,7 @@ impl ::dynreg::Manipulator<2, 2> for Planar2 {
     }
     /// Cost: 7 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
-    fn coriolis(
+    fn coriolis_and_friction(
         &self,
         q: &::dynreg::Vector<2>,
         qd: &::dynreg::Vector<2>,
@@ -177,7 +177,7 @@ impl ::dynreg::Manipulator<2, 2> for Planar2 {
     }
     /// Cost: 6 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
-    fn regressor_mass(
+    fn regressor_mass_times(
         &self,
         q: &::dynreg::Vector<2>,
         u: &::dynreg::Vector<2>,
@@ -195,7 +195,7 @@ impl ::dynreg::Manipulator<2, 2> for Planar2 {
     }
     /// Cost: 6 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
-    fn regressor_coriolis(
+    fn regressor_coriolis_and_friction(
         &self,
         q: &::dynreg::Vector<2>,
         qd: &::dynreg::Vector<2>,
@@ -527,11 +527,11 @@ impl Planar2 {
         let t2 = mul_addf(0.125, t1, t0);
         ::dynreg::math::columns([[mul_addf(0.25, l_1 + t1, 8.125 + t0), t2], [t2, t0]])
     }
-    /// `coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `coriolis_and_friction` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
     /// Cost: 7 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
-    pub fn coriolis_f32(
+    pub fn coriolis_and_friction_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2>,
         qd: &::dynreg::nalgebra::SVector<f32, 2>,
@@ -594,11 +594,11 @@ impl Planar2 {
     ) -> ::dynreg::nalgebra::SVector<f32, 2> {
         ::dynreg::math::columns([[0.0, 0.0]])
     }
-    /// `regressor_mass` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `regressor_mass_times` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
     /// Cost: 6 multiplications, 4 additions, 0 negations; 3 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
-    pub fn regressor_mass_f32(
+    pub fn regressor_mass_times_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2>,
         u: &::dynreg::nalgebra::SVector<f32, 2>,
@@ -614,11 +614,11 @@ impl Planar2 {
             [mul_addf(0.125, c_1 * t0, mul_addf(0.25, u_0, t1)), t1],
         ])
     }
-    /// `regressor_coriolis` in single precision (trigonometry through `sincosf`), for targets without fast f64.
+    /// `regressor_coriolis_and_friction` in single precision (trigonometry through `sincosf`), for targets without fast f64.
     ///
     /// Cost: 6 multiplications, 2 additions, 0 negations; 1 multiply–add pairs through `mul_add` (fused where the target has FMA).
     #[inline]
-    pub fn regressor_coriolis_f32(
+    pub fn regressor_coriolis_and_friction_f32(
         &self,
         q: &::dynreg::nalgebra::SVector<f32, 2>,
         qd: &::dynreg::nalgebra::SVector<f32, 2>,

@@ -126,7 +126,12 @@ fn planar2_base_parameters_match_the_hand_derivation() {
         let at = |what: &str| format!("planar2_base trial {trial}: {what}");
         let robot = Planar2Base;
         assert_close(&at("D"), &robot.mass_matrix(&q, &lambda), &d, TOL);
-        assert_close(&at("C"), &robot.coriolis(&q, &qd, &lambda), &c, TOL);
+        assert_close(
+            &at("C"),
+            &robot.coriolis_and_friction(&q, &qd, &lambda),
+            &c,
+            TOL,
+        );
         assert_close(&at("g"), &robot.gravity(&q, &lambda), &g, TOL);
         let tau = d * qdd + c + g;
         assert_close(
@@ -176,8 +181,8 @@ fn base_equals_full<F, B, const N: usize, const PF: usize, const PB: usize>(
         );
         assert_close(
             &at("C"),
-            &base.coriolis(&q, &qd, &lb),
-            &full.coriolis(&q, &qd, &lf),
+            &base.coriolis_and_friction(&q, &qd, &lb),
+            &full.coriolis_and_friction(&q, &qd, &lf),
             TOL,
         );
         assert_close(

@@ -44,12 +44,12 @@ fn run(
     modifications: Modifications<N, P>,
     expect_decoupled: bool,
 ) -> (Vec<(Vector<N>, Vector<P>)>, NamState<N, P>) {
-    let mut lambda0 = Panda.nominal();
+    let mut lambda_hat0 = Panda.nominal();
     // A wrong initial estimate, so that λ̂ moves.
-    for (i, x) in lambda0.iter_mut().enumerate() {
+    for (i, x) in lambda_hat0.iter_mut().enumerate() {
         *x *= 1.0 + 0.2 * ((i % 5) as f64 - 2.0) / 2.0;
     }
-    let mut config = NamConfig::new(gains, 2.0, lambda0);
+    let mut config = NamConfig::new(gains, 2.0, lambda_hat0);
     config.update = update;
     config.modifications = modifications;
     let mut ctl = Controller::new(Nam::new(Panda, config).unwrap(), reference())

@@ -161,8 +161,13 @@ where
             );
             let d = robot.mass_matrix(&q, &lambda);
             assert_close(&at("mass_matrix"), &d, &oracle.mass_matrix(&q), TOL);
-            let c = robot.coriolis(&q, &qd, &lambda);
-            assert_close(&at("coriolis"), &c, &oracle.coriolis(&q, &qd), TOL);
+            let c = robot.coriolis_and_friction(&q, &qd, &lambda);
+            assert_close(
+                &at("coriolis"),
+                &c,
+                &oracle.coriolis_and_friction(&q, &qd),
+                TOL,
+            );
             let g = robot.gravity(&q, &lambda);
             assert_close(&at("gravity"), &g, &oracle.gravity(&q), TOL);
             let friction = oracle.friction(&qd);
@@ -220,12 +225,12 @@ fn check_identities<M: Manipulator<N, P>, const N: usize, const P: usize>(module
         assert_close(&at("D symmetric"), &d, &d.transpose(), 1e-12);
         // At rest there is neither Coriolis torque nor friction: sign(0) = 0.
         assert_eq!(
-            robot.coriolis(&q, &zero, &lambda),
+            robot.coriolis_and_friction(&q, &zero, &lambda),
             zero,
             "{}",
             at("coriolis at q̇ = 0")
         );
-        let c = robot.coriolis(&q, &qd, &lambda);
+        let c = robot.coriolis_and_friction(&q, &qd, &lambda);
         let g = robot.gravity(&q, &lambda);
         let lhs = d * u + c + g;
         assert_close(
@@ -243,8 +248,8 @@ fn check_identities<M: Manipulator<N, P>, const N: usize, const P: usize>(module
         );
 
         let (y_d, y_c, y_g) = (
-            robot.regressor_mass(&q, &u),
-            robot.regressor_coriolis(&q, &qd),
+            robot.regressor_mass_times(&q, &u),
+            robot.regressor_coriolis_and_friction(&q, &qd),
             robot.regressor_gravity(&q),
         );
         assert_close(
@@ -272,7 +277,7 @@ fn check_identities<M: Manipulator<N, P>, const N: usize, const P: usize>(module
             TOL,
         );
 
-        // Slotine–Li for this λ, friction taken from `coriolis` minus its Christoffel part.
+        // Slotine–Li for this λ, friction taken from `coriolis_and_friction` minus its Christoffel part.
         let cm = robot.coriolis_matrix(&q, &qd, &lambda);
         let friction = c - cm * qd;
         let want = d * qdd_r + cm * qd_r + friction + g;

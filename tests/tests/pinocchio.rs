@@ -172,7 +172,8 @@ where
         // What the spec adds: friction and armature always, bodies unless `direct`.
         let (qs, vs, as_) = (q.as_slice(), v.as_slice(), a.as_slice());
         let added_m = oracle.mass_matrix(&q) - support::matrix::<N, N>(&bare.mass_matrix(qs));
-        let added_c = oracle.coriolis(&q, &v) - support::vector::<N>(&bare.coriolis(qs, vs));
+        let added_c = oracle.coriolis_and_friction(&q, &v)
+            - support::vector::<N>(&bare.coriolis_and_friction(qs, vs));
         let added_g = oracle.gravity(&q) - support::vector::<N>(&bare.gravity_torque(qs));
         let added_tau = oracle.inverse_dynamics(&q, &v, &a)
             - support::vector::<N>(&bare.inverse_dynamics(qs, vs, as_));
@@ -184,7 +185,7 @@ where
         );
         assert_close(
             &at("c"),
-            &(robot.coriolis(&q, &v, &lambda) - added_c),
+            &(robot.coriolis_and_friction(&q, &v, &lambda) - added_c),
             &vector_of(&point["c"]),
             TOL,
         );

@@ -90,10 +90,15 @@ fn planar2_regressors_are_the_papers() {
     for (k, p) in points().iter().enumerate() {
         let (mass, coriolis, gravity) = paper_regressors(p);
         let at = |what: &str| format!("point {k}: {what}");
-        assert_close(&at("Ψ̃_D"), &robot.regressor_mass(&p.q, &p.u), &mass, TOL);
+        assert_close(
+            &at("Ψ̃_D"),
+            &robot.regressor_mass_times(&p.q, &p.u),
+            &mass,
+            TOL,
+        );
         assert_close(
             &at("Ψ_C"),
-            &robot.regressor_coriolis(&p.q, &p.qd),
+            &robot.regressor_coriolis_and_friction(&p.q, &p.qd),
             &coriolis,
             TOL,
         );
@@ -118,7 +123,7 @@ fn the_printed_typos_would_be_caught() {
     // Ψ̃_D(2,2) as printed (¼ l1 l2 c2 u1): the test above distinguishes it from the corrected ½.
     let p = &points()[0];
     let printed = 0.25 * L2 * L2 * (p.u[0] + p.u[1]) + 0.25 * L1 * L2 * p.q[1].cos() * p.u[0];
-    let generated = Planar2.regressor_mass(&p.q, &p.u)[(1, 1)];
+    let generated = Planar2.regressor_mass_times(&p.q, &p.u)[(1, 1)];
     assert!(
         (generated - printed).abs() > 1e-3,
         "{generated} vs printed {printed}"
@@ -132,7 +137,7 @@ fn lagrangian(p: &Point, i2: f64, m2: f64) -> (Matrix<2, 2>, Vector<2>, Vector<2
     let lambda = Vector::<2>::new(i2, m2);
     (
         closed.mass_matrix(&p.q, &lambda),
-        closed.coriolis(&p.q, &p.qd, &lambda),
+        closed.coriolis_and_friction(&p.q, &p.qd, &lambda),
         closed.gravity(&p.q, &lambda),
         closed.coriolis_matrix(&p.q, &p.qd, &lambda),
     )
@@ -147,7 +152,12 @@ fn planar2_dynamics_are_the_lagrangian() {
             let at = |what: &str| format!("λ = [{i2}, {m2}], point {k}: {what}");
             let (d, c, g, christoffel) = lagrangian(p, i2, m2);
             assert_close(&at("D"), &robot.mass_matrix(&p.q, &lambda), &d, TOL);
-            assert_close(&at("C"), &robot.coriolis(&p.q, &p.qd, &lambda), &c, TOL);
+            assert_close(
+                &at("C"),
+                &robot.coriolis_and_friction(&p.q, &p.qd, &lambda),
+                &c,
+                TOL,
+            );
             assert_close(&at("g"), &robot.gravity(&p.q, &lambda), &g, TOL);
             assert_close(
                 &at("Christoffel C"),
@@ -328,8 +338,8 @@ fn generated_planar2_is_the_closed_form_lagrangian() {
             );
             assert!(dg.iter().zip(dc.iter()).all(|(a, b)| close(*a, *b)));
             let (cg, cc) = (
-                Planar2.coriolis(&q, &qd, &lambda),
-                closed.coriolis(&q, &qd, &lambda),
+                Planar2.coriolis_and_friction(&q, &qd, &lambda),
+                closed.coriolis_and_friction(&q, &qd, &lambda),
             );
             assert!(cg.iter().zip(cc.iter()).all(|(a, b)| close(*a, *b)));
             let (gg, gc) = (Planar2.gravity(&q, &lambda), closed.gravity(&q, &lambda));

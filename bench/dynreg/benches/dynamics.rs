@@ -78,7 +78,11 @@ fn bench_model<const N: usize, const P: usize, M: Derivatives<N, P>>(
     g.bench_function("coriolis", |b| {
         b.iter(|| {
             for x in s {
-                black_box(&model.coriolis(black_box(&x.q), black_box(&x.qd), black_box(&lambda)));
+                black_box(&model.coriolis_and_friction(
+                    black_box(&x.q),
+                    black_box(&x.qd),
+                    black_box(&lambda),
+                ));
             }
         })
     });
@@ -244,8 +248,10 @@ macro_rules! f32_variant {
             );
             update(
                 3,
-                model.coriolis_f32(&q, &qd, &lambda32).as_slice(),
-                model.coriolis(&x.q, &x.qd, &lambda).as_slice(),
+                model
+                    .coriolis_and_friction_f32(&q, &qd, &lambda32)
+                    .as_slice(),
+                model.coriolis_and_friction(&x.q, &x.qd, &lambda).as_slice(),
             );
             update(
                 4,

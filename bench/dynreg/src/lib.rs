@@ -144,7 +144,7 @@ pub fn forward_dynamics<const N: usize, const P: usize, M: Manipulator<N, P>>(
     tau: &Vector<N>,
     lambda: &Vector<P>,
 ) -> Vector<N> {
-    let rhs = tau - model.coriolis(q, qd, lambda) - model.gravity(q, lambda);
+    let rhs = tau - model.coriolis_and_friction(q, qd, lambda) - model.gravity(q, lambda);
     match model.mass_matrix(q, lambda).cholesky() {
         Some(chol) => chol.solve(&rhs),
         None => Vector::<N>::from_element(f64::NAN),
@@ -200,7 +200,7 @@ pub fn check<const N: usize, const P: usize, M: Manipulator<N, P>>(
         ),
         (
             "coriolis",
-            worst(&|s| (model.coriolis(&s.q, &s.qd, &lambda) - s.coriolis).amax()),
+            worst(&|s| (model.coriolis_and_friction(&s.q, &s.qd, &lambda) - s.coriolis).amax()),
         ),
         (
             "regressor",

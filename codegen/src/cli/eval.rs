@@ -165,7 +165,7 @@ fn evaluate(robot: &Robot, frame: &str, points: &[Point]) -> Result<Value, Strin
     let mut out = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
         let m = robot.mass_matrix(&p.q);
-        let c = robot.coriolis(&p.q, &p.v);
+        let c = robot.coriolis_and_friction(&p.q, &p.v);
         let g = robot.gravity_torque(&p.q);
         let tau = &m * nalgebra::DVector::from_column_slice(&p.a) + &c + &g;
         let y = robot.regressor(&p.q, &p.v, &p.a);

@@ -519,15 +519,15 @@ pub fn reduce(d: &mut Derived, bp: BaseParameters) {
         let outputs = match f.id {
             FunctionId::InverseDynamics
             | FunctionId::MassMatrix
-            | FunctionId::Coriolis
+            | FunctionId::CoriolisAndFriction
             | FunctionId::CoriolisMatrix
             | FunctionId::Gravity
             | FunctionId::Friction
             | FunctionId::InverseDynamicsDq
             | FunctionId::InverseDynamicsDqd
             | FunctionId::GravityDq => substitute(&mut d.graph, &f.outputs, &lambda),
-            FunctionId::RegressorMass
-            | FunctionId::RegressorCoriolis
+            FunctionId::RegressorMassTimes
+            | FunctionId::RegressorCoriolisAndFriction
             | FunctionId::RegressorGravity
             | FunctionId::Regressor
             | FunctionId::RegressorSlotineLi => {

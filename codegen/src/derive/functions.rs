@@ -18,18 +18,18 @@ pub enum FunctionId {
     InverseDynamics,
     /// `mass_matrix`.
     MassMatrix,
-    /// `coriolis`.
-    Coriolis,
+    /// `coriolis_and_friction`.
+    CoriolisAndFriction,
     /// `coriolis_matrix`.
     CoriolisMatrix,
     /// `gravity`.
     Gravity,
     /// `friction`.
     Friction,
-    /// `regressor_mass`.
-    RegressorMass,
-    /// `regressor_coriolis`.
-    RegressorCoriolis,
+    /// `regressor_mass_times`.
+    RegressorMassTimes,
+    /// `regressor_coriolis_and_friction`.
+    RegressorCoriolisAndFriction,
     /// `regressor_gravity`.
     RegressorGravity,
     /// `regressor`.
@@ -61,12 +61,12 @@ impl FunctionId {
     pub const ALL: [FunctionId; 20] = [
         FunctionId::InverseDynamics,
         FunctionId::MassMatrix,
-        FunctionId::Coriolis,
+        FunctionId::CoriolisAndFriction,
         FunctionId::CoriolisMatrix,
         FunctionId::Gravity,
         FunctionId::Friction,
-        FunctionId::RegressorMass,
-        FunctionId::RegressorCoriolis,
+        FunctionId::RegressorMassTimes,
+        FunctionId::RegressorCoriolisAndFriction,
         FunctionId::RegressorGravity,
         FunctionId::Regressor,
         FunctionId::Known,
@@ -86,12 +86,12 @@ impl FunctionId {
         match self {
             FunctionId::InverseDynamics => "inverse_dynamics",
             FunctionId::MassMatrix => "mass_matrix",
-            FunctionId::Coriolis => "coriolis",
+            FunctionId::CoriolisAndFriction => "coriolis_and_friction",
             FunctionId::CoriolisMatrix => "coriolis_matrix",
             FunctionId::Gravity => "gravity",
             FunctionId::Friction => "friction",
-            FunctionId::RegressorMass => "regressor_mass",
-            FunctionId::RegressorCoriolis => "regressor_coriolis",
+            FunctionId::RegressorMassTimes => "regressor_mass_times",
+            FunctionId::RegressorCoriolisAndFriction => "regressor_coriolis_and_friction",
             FunctionId::RegressorGravity => "regressor_gravity",
             FunctionId::Regressor => "regressor",
             FunctionId::Known => "known",
@@ -531,7 +531,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
                 },
                 friction_only,
             );
-            push(&mut functions, FunctionId::Coriolis, n, 1, cor);
+            push(&mut functions, FunctionId::CoriolisAndFriction, n, 1, cor);
         } else {
             let tau = tau_full.iter().map(|p| a.contract(p)).collect();
             push(&mut functions, FunctionId::InverseDynamics, n, 1, tau);
@@ -541,7 +541,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
                 .collect();
             push(&mut functions, FunctionId::MassMatrix, n, n, d);
             let cor = tau_cor.iter().map(|p| a.contract(p)).collect();
-            push(&mut functions, FunctionId::Coriolis, n, 1, cor);
+            push(&mut functions, FunctionId::CoriolisAndFriction, n, 1, cor);
         }
         let cm: Vec<NodeId> = if direct {
             christoffel(&mut a, &sm, &qd_n).concat()
@@ -571,9 +571,21 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
     ));
     let p = lambda.len();
     let reg_mass = regressor(&mut g, &tau_mass, &lambda);
-    push(&mut functions, FunctionId::RegressorMass, n, p, reg_mass);
+    push(
+        &mut functions,
+        FunctionId::RegressorMassTimes,
+        n,
+        p,
+        reg_mass,
+    );
     let reg_cor = regressor(&mut g, &tau_cor, &lambda);
-    push(&mut functions, FunctionId::RegressorCoriolis, n, p, reg_cor);
+    push(
+        &mut functions,
+        FunctionId::RegressorCoriolisAndFriction,
+        n,
+        p,
+        reg_cor,
+    );
     let reg_grav = regressor(&mut g, &tau_grav, &lambda);
     push(&mut functions, FunctionId::RegressorGravity, n, p, reg_grav);
     let reg = regressor(&mut g, &tau_full, &lambda);
@@ -744,7 +756,7 @@ pub fn nominal_op_counts(model: &Model, spec: &Spec) -> Result<Vec<(FunctionId, 
     Ok(vec![
         (FunctionId::InverseDynamics, count(&tau)),
         (FunctionId::MassMatrix, count(&mass)),
-        (FunctionId::Coriolis, count(&coriolis)),
+        (FunctionId::CoriolisAndFriction, count(&coriolis)),
         (FunctionId::CoriolisMatrix, count(&christoffel_matrix)),
         (FunctionId::Gravity, count(&gravity)),
     ])

@@ -191,8 +191,8 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
             &format!("{name} mass_matrix"),
         );
         close(
-            &ev(FunctionId::Coriolis),
-            robot.coriolis(&q, &qd).as_slice(),
+            &ev(FunctionId::CoriolisAndFriction),
+            robot.coriolis_and_friction(&q, &qd).as_slice(),
             &format!("{name} coriolis"),
         );
         close(
@@ -210,8 +210,8 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
         close(&y_l, tau.as_slice(), &format!("{name} regressor·λ + known"));
         // The parts.
         let parts: Vec<f64> = [
-            FunctionId::RegressorMass,
-            FunctionId::RegressorCoriolis,
+            FunctionId::RegressorMassTimes,
+            FunctionId::RegressorCoriolisAndFriction,
             FunctionId::RegressorGravity,
         ]
         .into_iter()
@@ -230,7 +230,7 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
             .collect();
         close(
             &cqd,
-            robot.coriolis(&q, &qd).as_slice(),
+            robot.coriolis_and_friction(&q, &qd).as_slice(),
             &format!("{name} coriolis_matrix·q̇ + friction"),
         );
         let ysl = ev(FunctionId::RegressorSlotineLi);
@@ -462,7 +462,7 @@ fn single_precision_stays_close_to_double() {
             for function in [
                 FunctionId::InverseDynamics,
                 FunctionId::MassMatrix,
-                FunctionId::Coriolis,
+                FunctionId::CoriolisAndFriction,
                 FunctionId::CoriolisMatrix,
                 FunctionId::Gravity,
                 FunctionId::Regressor,

@@ -92,7 +92,7 @@ const SIGNATURES: &[Signature] = &[
         doc: "",
     },
     Signature {
-        id: FunctionId::Coriolis,
+        id: FunctionId::CoriolisAndFriction,
         args: &[Arg::Q, Arg::Qd, Arg::Lambda],
         doc: "",
     },
@@ -109,15 +109,15 @@ const SIGNATURES: &[Signature] = &[
     Signature {
         id: FunctionId::Friction,
         args: &[Arg::Qd, Arg::Lambda],
-        doc: "Joint friction F(q̇; λ) = viscous·q̇ + coulomb·sign(q̇), sign(0) = 0 (part of `coriolis`).",
+        doc: "Joint friction F(q̇; λ) = viscous·q̇ + coulomb·sign(q̇), sign(0) = 0 (part of `coriolis_and_friction`).",
     },
     Signature {
-        id: FunctionId::RegressorMass,
+        id: FunctionId::RegressorMassTimes,
         args: &[Arg::Q, Arg::U("u")],
         doc: "",
     },
     Signature {
-        id: FunctionId::RegressorCoriolis,
+        id: FunctionId::RegressorCoriolisAndFriction,
         args: &[Arg::Q, Arg::Qd],
         doc: "",
     },

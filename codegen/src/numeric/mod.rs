@@ -269,7 +269,7 @@ impl Robot {
 
     /// c(q, q̇), length n: Coriolis and centrifugal torques without gravity, plus joint friction
     /// (viscous·q̇ + coulomb·sign(q̇)), so that τ = M·q̈ + c + g.
-    pub fn coriolis(&self, q: &[f64], v: &[f64]) -> DVector<f64> {
+    pub fn coriolis_and_friction(&self, q: &[f64], v: &[f64]) -> DVector<f64> {
         self.check_len("q", q);
         self.check_len("v", v);
         let zero = vec![0.0; self.dof()];

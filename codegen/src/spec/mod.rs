@@ -6,7 +6,7 @@
 //! `standard_bodies = true` in joint order, then `[[payload]]`, then `[[joint]]`, then
 //! `[[symbol]]` entries. The format is docs/robot-toml.md.
 //!
-//! - Friction: joint i adds viscous·q̇ᵢ + coulomb·sign(q̇ᵢ) to `coriolis`, with sign(0) = 0 (a
+//! - Friction: joint i adds viscous·q̇ᵢ + coulomb·sign(q̇ᵢ) to `coriolis_and_friction`, with sign(0) = 0 (a
 //!   joint at rest feels no Coulomb torque); nominals default to the URDF's
 //!   `<dynamics damping friction>`. Armature (rotor inertia) is added to D's diagonal.
 //! - An angle (`com.roll`, a payload's `origin.yaw`, …) enters through its sine and cosine, which

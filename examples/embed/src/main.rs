@@ -11,7 +11,7 @@ const TRUE_LAMBDA: [f64; 2] = [3.5, 32.0];
 fn acceleration(x: &[Vector<2>; 2], tau: &Vector<2>) -> Vector<2> {
     let lambda = Vector::<2>::from(TRUE_LAMBDA);
     let (q, qd) = (&x[0], &x[1]);
-    let rhs = tau - TwoLink.coriolis(q, qd, &lambda) - TwoLink.gravity(q, &lambda);
+    let rhs = tau - TwoLink.coriolis_and_friction(q, qd, &lambda) - TwoLink.gravity(q, &lambda);
     TwoLink
         .mass_matrix(q, &lambda)
         .cholesky()

@@ -201,10 +201,10 @@ fn slotine_li_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
     law: Law,
     model: &M,
     tuning: &Tuning,
-    lambda0: &Vector<P>,
+    lambda_hat0: &Vector<P>,
     torque_limit: Option<&Vector<N>>,
 ) -> SlotineLiConfig<N, P> {
-    let mut cfg = SlotineLiConfig::new(tuning.omega, 1.0, 1.0, *lambda0);
+    let mut cfg = SlotineLiConfig::new(tuning.omega, 1.0, 1.0, *lambda_hat0);
     cfg.kd = profile::home_inertia(model) * tuning.omega;
     cfg.gamma = profile::adaptation_gains(model, tuning.gamma, tuning.omega);
     cfg.modifications = modifications(law, model, tuning, torque_limit);
@@ -217,10 +217,10 @@ fn composite_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
     law: Law,
     model: &M,
     tuning: &Tuning,
-    lambda0: &Vector<P>,
+    lambda_hat0: &Vector<P>,
     torque_limit: Option<&Vector<N>>,
 ) -> CompositeConfig<N, P> {
-    let tracking = slotine_li_config(law, model, tuning, lambda0, torque_limit);
+    let tracking = slotine_li_config(law, model, tuning, lambda_hat0, torque_limit);
     let initial_trace = tuning.composite_initial_gain * tracking.gamma.sum();
     let mut cfg = CompositeConfig::new(
         tracking,
@@ -241,10 +241,10 @@ fn nam_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
     law: Law,
     model: &M,
     tuning: &Tuning,
-    lambda0: &Vector<P>,
+    lambda_hat0: &Vector<P>,
     torque_limit: Option<&Vector<N>>,
 ) -> Result<NamConfig<N, P>, String> {
-    let mut cfg = NamConfig::new(feedback_gains(tuning)?, tuning.kappa, *lambda0);
+    let mut cfg = NamConfig::new(feedback_gains(tuning)?, tuning.kappa, *lambda_hat0);
     cfg.delta0 = tuning.delta0;
     cfg.update = DiscreteUpdate::Implicit;
     cfg.modifications = modifications(law, model, tuning, torque_limit);
@@ -284,13 +284,13 @@ where
 }
 
 /// `law` on `model` following `reference`, sampled at period `h`, starting from λ̂(0) =
-/// `lambda0`. `torque_limit` is what the robust variants saturate at (the plant clamps anyway).
+/// `lambda_hat0`. `torque_limit` is what the robust variants saturate at (the plant clamps anyway).
 pub fn sampled<M, R, const N: usize, const P: usize>(
     law: Law,
     model: M,
     reference: R,
     tuning: &Tuning,
-    lambda0: &Vector<P>,
+    lambda_hat0: &Vector<P>,
     h: f64,
     torque_limit: Option<&Vector<N>>,
 ) -> Result<BoxedSampled<N, P>, String>
@@ -300,19 +300,19 @@ where
 {
     match law {
         Law::ComputedTorque => {
-            let ct = ComputedTorque::new(model, feedback_gains(tuning)?, *lambda0);
+            let ct = ComputedTorque::new(model, feedback_gains(tuning)?, *lambda_hat0);
             boxed_sampled(ct, reference, h)
         }
         Law::Nam | Law::NamRobust => {
-            let cfg = nam_config(law, &model, tuning, lambda0, torque_limit)?;
+            let cfg = nam_config(law, &model, tuning, lambda_hat0, torque_limit)?;
             boxed_sampled(Nam::new(model, cfg), reference, h)
         }
         Law::SlotineLi | Law::SlotineLiRobust => {
-            let cfg = slotine_li_config(law, &model, tuning, lambda0, torque_limit);
+            let cfg = slotine_li_config(law, &model, tuning, lambda_hat0, torque_limit);
             boxed_sampled(SlotineLi::new(model, cfg), reference, h)
         }
         Law::Composite | Law::CompositeRobust => {
-            let cfg = composite_config(law, &model, tuning, lambda0, torque_limit);
+            let cfg = composite_config(law, &model, tuning, lambda_hat0, torque_limit);
             boxed_sampled(Composite::new(model, cfg), reference, h)
         }
     }
@@ -324,7 +324,7 @@ pub fn continuous<M, R, const N: usize, const P: usize>(
     model: M,
     reference: R,
     tuning: &Tuning,
-    lambda0: &Vector<P>,
+    lambda_hat0: &Vector<P>,
     torque_limit: Option<&Vector<N>>,
 ) -> Result<BoxedContinuous<N, P>, String>
 where
@@ -333,19 +333,19 @@ where
 {
     match law {
         Law::ComputedTorque => {
-            let ct = ComputedTorque::new(model, feedback_gains(tuning)?, *lambda0);
+            let ct = ComputedTorque::new(model, feedback_gains(tuning)?, *lambda_hat0);
             boxed_continuous(ct, reference)
         }
         Law::Nam | Law::NamRobust => {
-            let cfg = nam_config(law, &model, tuning, lambda0, torque_limit)?;
+            let cfg = nam_config(law, &model, tuning, lambda_hat0, torque_limit)?;
             boxed_continuous(Nam::new(model, cfg), reference)
         }
         Law::SlotineLi | Law::SlotineLiRobust => {
-            let cfg = slotine_li_config(law, &model, tuning, lambda0, torque_limit);
+            let cfg = slotine_li_config(law, &model, tuning, lambda_hat0, torque_limit);
             boxed_continuous(SlotineLi::new(model, cfg), reference)
         }
         Law::Composite | Law::CompositeRobust => {
-            let cfg = composite_config(law, &model, tuning, lambda0, torque_limit);
+            let cfg = composite_config(law, &model, tuning, lambda_hat0, torque_limit);
             boxed_continuous(Composite::new(model, cfg), reference)
         }
     }

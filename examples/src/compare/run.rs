@@ -125,7 +125,7 @@ pub struct Case<const N: usize, const P: usize> {
     /// Initial q (N); q̇(0) = 0.
     pub q0: Vector<N>,
     /// λ̂(0) (P), also computed torque's fixed parameters.
-    pub lambda0: Vector<P>,
+    pub lambda_hat0: Vector<P>,
     /// The λ the estimate should reach at the end, when the plant shares the controller's
     /// parameterization (for the parameter error).
     pub lambda_final: Option<Vector<P>>,
@@ -366,15 +366,21 @@ where
                 model.clone(),
                 reference,
                 tuning,
-                &case.lambda0,
+                &case.lambda_hat0,
                 h,
                 limit,
             )?;
             run_sampled(plant, controller.as_mut(), case, measure_time)
         }
         Sampling::Continuous => {
-            let mut controller =
-                laws::continuous(law, model.clone(), reference, tuning, &case.lambda0, limit)?;
+            let mut controller = laws::continuous(
+                law,
+                model.clone(),
+                reference,
+                tuning,
+                &case.lambda_hat0,
+                limit,
+            )?;
             if task_selection::<N>().is_none() {
                 return Err("continuous runs need at most 6 joints".into());
             }
@@ -516,7 +522,7 @@ pub fn scenarios<M: Manipulator<N, P>, const N: usize, const P: usize>(
         duration,
         motion: Motion::Joint(exciting),
         q0: exciting.sample(0.0).q + offset,
-        lambda0: nominal,
+        lambda_hat0: nominal,
         lambda_final: Some(payload),
         sampling: Sampling::Period(1e-3),
         measurement: Measurement::EXACT,

@@ -68,7 +68,7 @@ pub fn sweep_case<M: Manipulator<N, P>, const N: usize, const P: usize>(
 ) -> Case<N, P> {
     let mut rng = Rng::new(settings.seed.wrapping_add(index as u64 * 0x9E37_79B9));
     let truth = model.nominal();
-    let lambda0 = truth.map(|x| x * (1.0 + settings.parameter_error * symmetric(&mut rng)));
+    let lambda_hat0 = truth.map(|x| x * (1.0 + settings.parameter_error * symmetric(&mut rng)));
     let trajectory = Trajectory::exciting(profile::home::<M, N, P>(), 0.3);
     let q0 = trajectory.sample(0.0).q
         + Vector::<N>::from_fn(|_, _| settings.initial_error * symmetric(&mut rng));
@@ -77,7 +77,7 @@ pub fn sweep_case<M: Manipulator<N, P>, const N: usize, const P: usize>(
         duration: settings.duration,
         motion: Motion::Joint(trajectory),
         q0,
-        lambda0,
+        lambda_hat0,
         lambda_final: Some(truth),
         sampling: Sampling::Period(1e-3),
         measurement: Measurement::EXACT,

@@ -112,7 +112,7 @@ impl<const N: usize, const P: usize> CompositeConfig<N, P> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CompositeState<const N: usize, const P: usize> {
     /// λ̂ (P).
-    pub lambda: Vector<P>,
+    pub lambda_hat: Vector<P>,
     /// q_d, q̇_d of the paper's reference form (N each).
     pub ref_q: Vector<N>,
     /// q̇_d.
@@ -140,7 +140,7 @@ impl<const N: usize, const P: usize> CompositeState<N, P> {
 
     fn zeros() -> Self {
         Self {
-            lambda: Vector::zeros(),
+            lambda_hat: Vector::zeros(),
             ref_q: Vector::zeros(),
             ref_v: Vector::zeros(),
             momentum_regressor: Matrix::zeros(),
@@ -162,7 +162,7 @@ impl<const N: usize, const P: usize> LawState<N> for CompositeState<N, P> {
         ctl::pack(
             out,
             &[
-                self.lambda.as_slice(),
+                self.lambda_hat.as_slice(),
                 self.ref_q.as_slice(),
                 self.ref_v.as_slice(),
                 self.momentum_regressor.as_slice(),
@@ -178,7 +178,7 @@ impl<const N: usize, const P: usize> LawState<N> for CompositeState<N, P> {
     fn read(flat: &[f64]) -> Self {
         let mut s = Self::zeros();
         let mut it = flat.iter();
-        ctl::unpack(&mut s.lambda, &mut it);
+        ctl::unpack(&mut s.lambda_hat, &mut it);
         ctl::unpack(&mut s.ref_q, &mut it);
         ctl::unpack(&mut s.ref_v, &mut it);
         ctl::unpack(&mut s.momentum_regressor, &mut it);
@@ -221,7 +221,7 @@ pub fn prediction_terms<M: Manipulator<N, P>, const N: usize, const P: usize>(
 ) -> PredictionTerms<N, P> {
     let zero = Vector::<N>::zeros();
     let tilde_d = |q: &Vector<N>| model.known(q, &zero, qd) - model.known(q, &zero, &zero);
-    let momentum_regressor = model.regressor_mass(q, qd);
+    let momentum_regressor = model.regressor_mass_times(q, qd);
     let momentum_known = tilde_d(q);
     let mut rest_regressor = model.regressor(q, qd, &zero);
     let mut rest_known = model.known(q, qd, &zero);
@@ -230,8 +230,9 @@ pub fn prediction_terms<M: Manipulator<N, P>, const N: usize, const P: usize>(
         let eps = step / speed;
         let (plus, minus) = (q + qd * eps, q - qd * eps);
         let scale = 1.0 / (2.0 * eps);
-        rest_regressor -=
-            (model.regressor_mass(&plus, qd) - model.regressor_mass(&minus, qd)) * scale;
+        rest_regressor -= (model.regressor_mass_times(&plus, qd)
+            - model.regressor_mass_times(&minus, qd))
+            * scale;
         rest_known -= (tilde_d(&plus) - tilde_d(&minus)) * scale;
     }
     PredictionTerms {
@@ -278,7 +279,7 @@ where
     /// The state at the start of a run from (q0, q̇0): filters of p start at p(0).
     pub fn initial_state(&self, q0: &Vector<N>, qd0: &Vector<N>) -> CompositeState<N, P> {
         let mut s = CompositeState::zeros();
-        s.lambda = self.config.tracking.lambda0;
+        s.lambda_hat = self.config.tracking.lambda_hat0;
         if ctl::all_finite(q0) && ctl::all_finite(qd0) {
             let t = prediction_terms(&self.model, q0, qd0, self.config.difference_step);
             s.momentum_regressor = t.momentum_regressor;
@@ -305,7 +306,7 @@ where
             q,
             qd,
             desired,
-            &state.lambda,
+            &state.lambda_hat,
         )?;
         let terms = prediction_terms(&self.model, q, qd, self.config.difference_step);
         let a = self.config.filter_bandwidth;
@@ -313,7 +314,7 @@ where
         let k = (terms.momentum_known - state.momentum_known) * a + state.rest_known;
         let m = libm::sqrt(1.0 + self.config.normalization * w.norm_squared());
         let (w_bar, e) = if m.is_finite() && ctl::all_finite(&w) && ctl::all_finite(&k) {
-            (w / m, (w * state.lambda - (state.torque - k)) / m)
+            (w / m, (w * state.lambda_hat - (state.torque - k)) / m)
         } else {
             (Matrix::zeros(), Vector::zeros())
         };
@@ -379,7 +380,7 @@ where
     }
 
     fn estimate<'a>(&'a self, state: &'a CompositeState<N, P>) -> &'a Vector<P> {
-        &state.lambda
+        &state.lambda_hat
     }
 
     fn initial(
@@ -402,9 +403,9 @@ where
     ) -> (ControlOutput<N, P>, CompositeState<N, P>) {
         let mut ds = CompositeState::zeros();
         let Some((tr, pr)) = self.evaluate(q, qd, desired, state) else {
-            return (slotine_li::not_finite(desired, &state.lambda), ds);
+            return (slotine_li::not_finite(desired, &state.lambda_hat), ds);
         };
-        let mut out = tr.output(desired, &state.lambda);
+        let mut out = tr.output(desired, &state.lambda_hat);
         let tracking = &self.config.tracking;
         let a = self.config.filter_bandwidth;
         ds.momentum_regressor = (pr.terms.momentum_regressor - state.momentum_regressor) * a;
@@ -428,12 +429,12 @@ where
         let adjusted = tracking.modifications.continuous_rate(
             &self.model,
             q,
-            &state.lambda,
+            &state.lambda_hat,
             &raw,
             Self::error_norm(&tr, &pr),
             tr.status.torque_saturated,
         );
-        ds.lambda = adjusted.value;
+        ds.lambda_hat = adjusted.value;
         out.status.adaptation_projected = adjusted.projected;
         (out, ds)
     }
@@ -490,9 +491,9 @@ where
         desired: &DesiredMotion<N>,
     ) -> ControlOutput<N, P> {
         let Some((tr, pr)) = self.evaluate(q, qd, desired, state) else {
-            return slotine_li::not_finite(desired, &state.lambda);
+            return slotine_li::not_finite(desired, &state.lambda_hat);
         };
-        let mut out = tr.output(desired, &state.lambda);
+        let mut out = tr.output(desired, &state.lambda_hat);
         let h = discrete.period;
         let direction = self.combined(&tr, &pr);
         let cfg = &self.config;
@@ -509,13 +510,13 @@ where
         let adjusted = cfg.tracking.modifications.sampled_update(
             &self.model,
             q,
-            &state.lambda,
+            &state.lambda_hat,
             &increment,
             h,
             Self::error_norm(&tr, &pr),
             tr.status.torque_saturated,
         );
-        state.lambda = adjusted.value;
+        state.lambda_hat = adjusted.value;
         out.status.adaptation_projected = adjusted.projected;
         // Exact ZOH of a/(s + a): y⁺ = αy + (1 − α)x with x held.
         let (alpha, beta) = (discrete.alpha, 1.0 - discrete.alpha);

@@ -51,7 +51,7 @@ where
         if ctl::all_finite(q) && ctl::all_finite(qd) && ctl::all_finite(&desired.v) {
             let u = self.gains.feedback(q, qd) + desired.v;
             torque = self.model.mass_matrix(q, &self.lambda) * u
-                + self.model.coriolis(q, qd, &self.lambda)
+                + self.model.coriolis_and_friction(q, qd, &self.lambda)
                 + self.model.gravity(q, &self.lambda);
             if !ctl::all_finite(&torque) {
                 status.torque_replaced = true;

@@ -68,7 +68,7 @@ impl core::fmt::Display for ConfigError {
                 "adaptation gain out of range (kappa finite and >= 0, Gamma finite and > 0)",
             ),
             ConfigError::Regularization => f.write_str("delta0 must be finite and positive"),
-            ConfigError::InitialEstimate => f.write_str("lambda0 must be finite"),
+            ConfigError::InitialEstimate => f.write_str("lambda_hat0 must be finite"),
             ConfigError::Fallback => f.write_str("fallback_lambda must be finite"),
             ConfigError::PivotRatio => f.write_str("min_pivot_ratio must be finite and >= 0"),
             ConfigError::Estimator => {

@@ -3,7 +3,7 @@
 //! Control: τ = D̂(q)u + Ĉ(q,q̇) + ĝ(q) with D̂, Ĉ, ĝ the model at λ̂, u = K1 q + K2 q̇ + v, and
 //! v = H_t⁻¹(q_d) from the [`Reference`](crate::control::reference::Reference).
 //!
-//! Adaptation, with Ψ̄ = D̂⁻¹ W(q, q̇, u) (W the model's `regressor`) and every filter the
+//! Adaptation, with Ψ̄ = D̂⁻¹ Ψ(q, q̇, u) (Ψ the model's `regressor`) and every filter the
 //! closed loop H(s) = (s²I − K2 s − K1)⁻¹:
 //!
 //! - χ = [χq; χv] (2N×P): χ̇q = χv, χ̇v = K1χq + K2χv + Ψ̄, χ(0) = 0; H = H_t(Ψ̄) = χq;
@@ -81,7 +81,7 @@ pub struct NamConfig<const N: usize, const P: usize> {
     /// Regularization δ0 of (HHᵀ + δ0 I)⁻¹.
     pub delta0: f64,
     /// λ̂(0) (P).
-    pub lambda0: Vector<P>,
+    pub lambda_hat0: Vector<P>,
     /// Continuous-time form of the law.
     pub form: AdaptationForm,
     /// Parameters the torque uses while D̂ fails to factor (P); should be physical. Default λ̂(0).
@@ -98,14 +98,14 @@ pub struct NamConfig<const N: usize, const P: usize> {
 impl<const N: usize, const P: usize> NamConfig<N, P> {
     /// The paper's law: δ0 = 1e-3, the direct form, fallback λ̂(0), pivot ratio 1e-9, the
     /// implicit sampled update, no modifications.
-    pub fn new(gains: Gains<N>, kappa: f64, lambda0: Vector<P>) -> Self {
+    pub fn new(gains: Gains<N>, kappa: f64, lambda_hat0: Vector<P>) -> Self {
         Self {
             gains,
             kappa,
             delta0: 1e-3,
-            lambda0,
+            lambda_hat0,
             form: AdaptationForm::Direct,
-            fallback_lambda: lambda0,
+            fallback_lambda: lambda_hat0,
             min_pivot_ratio: 1e-9,
             update: DiscreteUpdate::Implicit,
             modifications: Modifications::none(),
@@ -120,7 +120,7 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
         if !(self.delta0.is_finite() && self.delta0 > 0.0) {
             return Err(ConfigError::Regularization);
         }
-        if !ctl::all_finite(&self.lambda0) {
+        if !ctl::all_finite(&self.lambda_hat0) {
             return Err(ConfigError::InitialEstimate);
         }
         if !ctl::all_finite(&self.fallback_lambda) {
@@ -140,7 +140,7 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NamState<const N: usize, const P: usize> {
     /// λ̂ (P).
-    pub lambda: Vector<P>,
+    pub lambda_hat: Vector<P>,
     /// χq = H = H_t(Ψ̄) (N×P).
     pub chi_q: Matrix<N, P>,
     /// χv = χ̇q (N×P).
@@ -165,14 +165,14 @@ impl<const N: usize, const P: usize> NamState<N, P> {
     /// The state at the start of a run whose initial tracking error is x(0) − x_d(0) =
     /// (`q_error`, `qd_error`).
     pub fn initial(
-        lambda0: &Vector<P>,
+        lambda_hat0: &Vector<P>,
         delta0: f64,
         q_error: &Vector<N>,
         qd_error: &Vector<N>,
     ) -> Self {
         Self {
             r: Matrix::identity() / delta0,
-            lambda: *lambda0,
+            lambda_hat: *lambda_hat0,
             free_q: *q_error,
             free_v: *qd_error,
             ..Self::zeros()
@@ -182,7 +182,7 @@ impl<const N: usize, const P: usize> NamState<N, P> {
     /// All zeros (the shape of a derivative).
     pub fn zeros() -> Self {
         Self {
-            lambda: Vector::zeros(),
+            lambda_hat: Vector::zeros(),
             chi_q: Matrix::zeros(),
             chi_v: Matrix::zeros(),
             chit_q: Vector::zeros(),
@@ -197,7 +197,7 @@ impl<const N: usize, const P: usize> NamState<N, P> {
 
     /// ε = Hλ̂ − χ̃q (3.6)/(4.21) (N).
     pub fn epsilon(&self) -> Vector<N> {
-        self.chi_q * self.lambda - self.chit_q
+        self.chi_q * self.lambda_hat - self.chit_q
     }
 
     /// ξ = q − q_d + ε − x_f,q (3.8) for the measured q and the desired q_d (N).
@@ -217,7 +217,7 @@ impl<const N: usize, const P: usize> LawState<N> for NamState<N, P> {
         ctl::pack(
             out,
             &[
-                self.lambda.as_slice(),
+                self.lambda_hat.as_slice(),
                 self.chi_q.as_slice(),
                 self.chi_v.as_slice(),
                 self.chit_q.as_slice(),
@@ -235,7 +235,7 @@ impl<const N: usize, const P: usize> LawState<N> for NamState<N, P> {
     fn read(flat: &[f64]) -> Self {
         let mut s = Self::zeros();
         let mut it = flat.iter();
-        ctl::unpack(&mut s.lambda, &mut it);
+        ctl::unpack(&mut s.lambda_hat, &mut it);
         ctl::unpack(&mut s.chi_q, &mut it);
         ctl::unpack(&mut s.chi_v, &mut it);
         ctl::unpack(&mut s.chit_q, &mut it);
@@ -262,7 +262,7 @@ impl<const N: usize, const P: usize> LawState<N> for NamState<N, P> {
 pub struct NamEvaluation<const N: usize, const P: usize> {
     /// Torque, q_d, λ̂ and status.
     pub output: ControlOutput<N, P>,
-    /// Ψ̄ = D̂⁻¹W(q, q̇, u) (N×P), at the fallback parameters when D̂ failed.
+    /// Ψ̄ = D̂⁻¹Ψ(q, q̇, u) (N×P), at the fallback parameters when D̂ failed.
     pub psi: Matrix<N, P>,
     /// u = Kx + v (N).
     pub u: Vector<N>,
@@ -384,7 +384,9 @@ where
             status.mass_matrix_fallback = true;
         }
         let mut torque = match candidates.get(index) {
-            Some(l) => d * u + self.model.coriolis(q, qd, l) + self.model.gravity(q, l),
+            Some(l) => {
+                d * u + self.model.coriolis_and_friction(q, qd, l) + self.model.gravity(q, l)
+            }
             None => Vector::zeros(),
         };
         if !ctl::all_finite(&torque) {
@@ -422,7 +424,7 @@ where
         }
     }
 
-    /// The torque τ = D̂(q)u + Ĉ(q,q̇) + ĝ(q) with u = K1 q + K2 q̇ + v, and Ψ̄ = D̂⁻¹W(q,q̇,u) and
+    /// The torque τ = D̂(q)u + Ĉ(q,q̇) + ĝ(q) with u = K1 q + K2 q̇ + v, and Ψ̄ = D̂⁻¹Ψ(q,q̇,u) and
     /// ξ = q − q_d + ε − x_f,q, at (q, q̇) in `state` for the resolved `desired` motion;
     /// `fallback` replaces λ̂ when D̂ fails to factor.
     pub fn evaluate_law(
@@ -435,17 +437,23 @@ where
     ) -> NamEvaluation<N, P> {
         let mut status = desired.status;
         if !inputs_finite(q, qd, desired) {
-            return NamEvaluation::not_finite(desired.q, state.lambda, status);
+            return NamEvaluation::not_finite(desired.q, state.lambda_hat, status);
         }
         let u = self.config.gains.feedback(q, qd) + desired.v;
         let mut psi = Matrix::zeros();
-        let terms =
-            self.torque_and_regressor(q, qd, &u, &[&state.lambda, fallback], &mut status, &mut psi);
+        let terms = self.torque_and_regressor(
+            q,
+            qd,
+            &u,
+            &[&state.lambda_hat, fallback],
+            &mut status,
+            &mut psi,
+        );
         NamEvaluation {
             output: ControlOutput {
                 torque: terms.torque,
                 q_desired: desired.q,
-                lambda_hat: state.lambda,
+                lambda_hat: state.lambda_hat,
                 status,
             },
             psi,
@@ -495,7 +503,7 @@ where
     }
 
     fn estimate<'a>(&'a self, state: &'a NamState<N, P>) -> &'a Vector<P> {
-        &state.lambda
+        &state.lambda_hat
     }
 
     /// x(0) − x_d(0) from the reference at t0 (x_d(0) = 0 in the paper's form, where q_d is the
@@ -514,7 +522,7 @@ where
             (*q0, *qd0)
         };
         NamState::initial(
-            &self.config.lambda0,
+            &self.config.lambda_hat0,
             self.config.delta0,
             &q_error,
             &qd_error,
@@ -541,7 +549,7 @@ where
             gains,
             &state.chit_q,
             &state.chit_v,
-            &(ev.psi * state.lambda),
+            &(ev.psi * state.lambda_hat),
         );
         (ds.free_q, ds.free_v) =
             filters::derivative(gains, &state.free_q, &state.free_v, &ev.saturation_defect);
@@ -553,13 +561,13 @@ where
         if self.config.kappa > 0.0 && !status.mass_matrix_fallback {
             let raw = self.raw_rate(state, &ev.xi).unwrap_or_else(Vector::zeros);
             let mods = &self.config.modifications;
-            ds.lambda = if mods.is_identity() {
+            ds.lambda_hat = if mods.is_identity() {
                 raw
             } else {
                 let adjusted = mods.continuous_rate(
                     &self.model,
                     q,
-                    &state.lambda,
+                    &state.lambda_hat,
                     &raw,
                     ev.xi.norm(),
                     status.torque_saturated,
@@ -635,10 +643,10 @@ where
     ) -> ControlOutput<N, P> {
         let mut status = desired.status;
         if !inputs_finite(q, qd, desired) {
-            return NamEvaluation::not_finite(desired.q, state.lambda, status).output;
+            return NamEvaluation::not_finite(desired.q, state.lambda_hat, status).output;
         }
         let h = discrete.filter.period();
-        let previous = state.lambda;
+        let previous = state.lambda_hat;
         let xi = state.xi(q, &desired.q);
         let cfg = &self.config;
         let mut candidate = previous;
@@ -675,7 +683,7 @@ where
         );
         let (torque, used) = (terms.torque, terms.index);
         // Only an estimate whose D̂ factored is kept; otherwise the update is refused.
-        state.lambda = if used == 0 { candidate } else { previous };
+        state.lambda_hat = if used == 0 { candidate } else { previous };
         match used {
             0 => discrete.last_valid = candidate,
             1 => discrete.last_valid = previous,
@@ -683,14 +691,14 @@ where
         }
         discrete.saturated = status.torque_saturated;
         let filter = &discrete.filter;
-        let psi_lambda = psi * state.lambda;
+        let psi_lambda = psi * state.lambda_hat;
         filter.step_in_place(&mut state.chi_q, &mut state.chi_v, &psi);
         filter.step_in_place(&mut state.chit_q, &mut state.chit_v, &psi_lambda);
         filter.step_in_place(&mut state.free_q, &mut state.free_v, &terms.defect);
         ControlOutput {
             torque,
             q_desired: desired.q,
-            lambda_hat: state.lambda,
+            lambda_hat: state.lambda_hat,
             status,
         }
     }

@@ -158,7 +158,7 @@ where
     }
 
     fn estimate<'a>(&'a self, state: &'a SlotineLiState<N, P>) -> &'a Vector<P> {
-        &state.lambda
+        &state.lambda_hat
     }
 
     fn initial(
@@ -168,7 +168,7 @@ where
         _qd0: &Vector<N>,
         _desired: &mut dyn FnMut() -> DesiredMotion<N>,
     ) -> SlotineLiState<N, P> {
-        SlotineLiState::initial(&self.law.config().lambda0)
+        SlotineLiState::initial(&self.law.config().lambda_hat0)
     }
 
     /// dλ̂/dt = −ΓYᵀ(D̂ + YΓYᵀ/ω_a²)⁻¹D̂s, through the continuous modifications.
@@ -181,17 +181,17 @@ where
         state: &SlotineLiState<N, P>,
     ) -> (ControlOutput<N, P>, SlotineLiState<N, P>) {
         let mut ds = SlotineLiState::initial(&Vector::zeros());
-        let (mut out, rate) = self.evaluate(q, qd, desired, &state.lambda, 1.0);
+        let (mut out, rate) = self.evaluate(q, qd, desired, &state.lambda_hat, 1.0);
         if let Some((raw, error, saturated)) = rate {
             let adjusted = self.law.config().modifications.continuous_rate(
                 self.law.model(),
                 q,
-                &state.lambda,
+                &state.lambda_hat,
                 &raw,
                 error,
                 saturated,
             );
-            ds.lambda = adjusted.value;
+            ds.lambda_hat = adjusted.value;
             out.status.adaptation_projected = adjusted.projected;
         }
         (out, ds)
@@ -218,18 +218,18 @@ where
         qd: &Vector<N>,
         desired: &DesiredMotion<N>,
     ) -> ControlOutput<N, P> {
-        let (mut out, increment) = self.evaluate(q, qd, desired, &state.lambda, *h);
+        let (mut out, increment) = self.evaluate(q, qd, desired, &state.lambda_hat, *h);
         if let Some((increment, error, saturated)) = increment {
             let adjusted = self.law.config().modifications.sampled_update(
                 self.law.model(),
                 q,
-                &state.lambda,
+                &state.lambda_hat,
                 &increment,
                 *h,
                 error,
                 saturated,
             );
-            state.lambda = adjusted.value;
+            state.lambda_hat = adjusted.value;
             out.status.adaptation_projected = adjusted.projected;
         }
         out

@@ -694,7 +694,7 @@ impl<const N: usize, const P: usize> Modifications<N, P> {
     ) -> Option<Constraint<P>> {
         let margin = self.mass_matrix_margin?;
         let (value, v) = min_eigen(&model.mass_matrix(q, lambda));
-        let gradient = model.regressor_mass(q, &v).transpose() * v;
+        let gradient = model.regressor_mass_times(q, &v).transpose() * v;
         Some(Constraint {
             // NaN counts as violated.
             value: if value.is_finite() {

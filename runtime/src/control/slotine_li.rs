@@ -29,13 +29,13 @@ use crate::manipulator::{Manipulator, Matrix, Vector};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SlotineLiConfig<const N: usize, const P: usize> {
     /// Λ (N×N, symmetric positive definite): the sliding-surface slope (1/s).
-    pub lambda: Matrix<N, N>,
+    pub sliding_gain: Matrix<N, N>,
     /// K_D (N×N, symmetric positive definite): feedback on s (N·m·s/rad).
     pub kd: Matrix<N, N>,
     /// Diagonal of Γ (P, each > 0).
     pub gamma: Vector<P>,
     /// λ̂(0) (P).
-    pub lambda0: Vector<P>,
+    pub lambda_hat0: Vector<P>,
     /// K of the filter H used to resolve a reference in the paper's form
     /// ([`Desired::Input`](crate::control::reference::Desired::Input)); `None` when only joint
     /// trajectories are used.
@@ -46,12 +46,12 @@ pub struct SlotineLiConfig<const N: usize, const P: usize> {
 
 impl<const N: usize, const P: usize> SlotineLiConfig<N, P> {
     /// Λ = λ·I, K_D = k_d·I, Γ = γ·I, no modification.
-    pub fn new(lambda: f64, kd: f64, gamma: f64, lambda0: Vector<P>) -> Self {
+    pub fn new(sliding_gain: f64, kd: f64, gamma: f64, lambda_hat0: Vector<P>) -> Self {
         Self {
-            lambda: Matrix::identity() * lambda,
+            sliding_gain: Matrix::identity() * sliding_gain,
             kd: Matrix::identity() * kd,
             gamma: Vector::repeat(gamma),
-            lambda0,
+            lambda_hat0,
             reference_gains: None,
             modifications: Modifications::none(),
         }
@@ -59,13 +59,13 @@ impl<const N: usize, const P: usize> SlotineLiConfig<N, P> {
 
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(is_spd(&self.lambda) && is_spd(&self.kd)) {
+        if !(is_spd(&self.sliding_gain) && is_spd(&self.kd)) {
             return Err(ConfigError::Gains);
         }
         if !self.gamma.iter().all(|g| g.is_finite() && *g > 0.0) {
             return Err(ConfigError::AdaptationGain);
         }
-        if !ctl::all_finite(&self.lambda0) {
+        if !ctl::all_finite(&self.lambda_hat0) {
             return Err(ConfigError::InitialEstimate);
         }
         self.modifications
@@ -83,7 +83,7 @@ pub(crate) fn is_spd<const N: usize>(m: &Matrix<N, N>) -> bool {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SlotineLiState<const N: usize, const P: usize> {
     /// λ̂ (P).
-    pub lambda: Vector<P>,
+    pub lambda_hat: Vector<P>,
     /// q_d of the paper's reference form (N); unused for joint trajectories.
     pub ref_q: Vector<N>,
     /// q̇_d of the paper's reference form (N).
@@ -92,9 +92,9 @@ pub struct SlotineLiState<const N: usize, const P: usize> {
 
 impl<const N: usize, const P: usize> SlotineLiState<N, P> {
     /// λ̂ = λ̂(0), reference filter at rest.
-    pub fn initial(lambda0: &Vector<P>) -> Self {
+    pub fn initial(lambda_hat0: &Vector<P>) -> Self {
         Self {
-            lambda: *lambda0,
+            lambda_hat: *lambda_hat0,
             ref_q: Vector::zeros(),
             ref_v: Vector::zeros(),
         }
@@ -110,7 +110,7 @@ impl<const N: usize, const P: usize> LawState<N> for SlotineLiState<N, P> {
         ctl::pack(
             out,
             &[
-                self.lambda.as_slice(),
+                self.lambda_hat.as_slice(),
                 self.ref_q.as_slice(),
                 self.ref_v.as_slice(),
             ],
@@ -120,7 +120,7 @@ impl<const N: usize, const P: usize> LawState<N> for SlotineLiState<N, P> {
     fn read(flat: &[f64]) -> Self {
         let mut s = Self::initial(&Vector::zeros());
         let mut it = flat.iter();
-        ctl::unpack(&mut s.lambda, &mut it);
+        ctl::unpack(&mut s.lambda_hat, &mut it);
         ctl::unpack(&mut s.ref_q, &mut it);
         ctl::unpack(&mut s.ref_v, &mut it);
         s
@@ -205,14 +205,14 @@ pub fn tracking<M: Manipulator<N, P>, const N: usize, const P: usize>(
         return None;
     }
     let mut status = desired.status;
-    let sl = sliding(&config.lambda, q, qd, desired);
+    let sl = sliding(&config.sliding_gain, q, qd, desired);
     let y = model.regressor_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
     let known = model.known_slotine_li(q, qd, &sl.qd_r, &sl.qdd_r);
     let feedback = config.kd * sl.s;
     let mut torque = y * lambda + known - feedback;
     if !ctl::all_finite(&torque) {
         status.torque_replaced = true;
-        torque = y * config.lambda0 + known - feedback;
+        torque = y * config.lambda_hat0 + known - feedback;
         if !ctl::all_finite(&torque) {
             torque = Vector::zeros();
         }
@@ -291,7 +291,7 @@ where
     }
 
     fn estimate<'a>(&'a self, state: &'a SlotineLiState<N, P>) -> &'a Vector<P> {
-        &state.lambda
+        &state.lambda_hat
     }
 
     fn initial(
@@ -301,7 +301,7 @@ where
         _qd0: &Vector<N>,
         _desired: &mut dyn FnMut() -> DesiredMotion<N>,
     ) -> SlotineLiState<N, P> {
-        SlotineLiState::initial(&self.config.lambda0)
+        SlotineLiState::initial(&self.config.lambda_hat0)
     }
 
     fn derivative(
@@ -313,20 +313,21 @@ where
         state: &SlotineLiState<N, P>,
     ) -> (ControlOutput<N, P>, SlotineLiState<N, P>) {
         let mut ds = SlotineLiState::initial(&Vector::zeros());
-        let Some(tr) = tracking(&self.model, &self.config, q, qd, desired, &state.lambda) else {
-            return (not_finite(desired, &state.lambda), ds);
+        let Some(tr) = tracking(&self.model, &self.config, q, qd, desired, &state.lambda_hat)
+        else {
+            return (not_finite(desired, &state.lambda_hat), ds);
         };
-        let mut out = tr.output(desired, &state.lambda);
+        let mut out = tr.output(desired, &state.lambda_hat);
         let raw = self.raw_rate(&tr);
         let adjusted = self.config.modifications.continuous_rate(
             &self.model,
             q,
-            &state.lambda,
+            &state.lambda_hat,
             &raw,
             tr.sliding.s.norm(),
             tr.status.torque_saturated,
         );
-        ds.lambda = adjusted.value;
+        ds.lambda_hat = adjusted.value;
         out.status.adaptation_projected = adjusted.projected;
         (out, ds)
     }
@@ -352,21 +353,22 @@ where
         qd: &Vector<N>,
         desired: &DesiredMotion<N>,
     ) -> ControlOutput<N, P> {
-        let Some(tr) = tracking(&self.model, &self.config, q, qd, desired, &state.lambda) else {
-            return not_finite(desired, &state.lambda);
+        let Some(tr) = tracking(&self.model, &self.config, q, qd, desired, &state.lambda_hat)
+        else {
+            return not_finite(desired, &state.lambda_hat);
         };
-        let mut out = tr.output(desired, &state.lambda);
+        let mut out = tr.output(desired, &state.lambda_hat);
         let increment = self.raw_rate(&tr) * *h;
         let adjusted = self.config.modifications.sampled_update(
             &self.model,
             q,
-            &state.lambda,
+            &state.lambda_hat,
             &increment,
             *h,
             tr.sliding.s.norm(),
             tr.status.torque_saturated,
         );
-        state.lambda = adjusted.value;
+        state.lambda_hat = adjusted.value;
         out.status.adaptation_projected = adjusted.projected;
         out
     }

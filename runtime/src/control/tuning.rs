@@ -93,7 +93,7 @@ pub struct ModelTuning<const N: usize, const P: usize> {
     /// The settings they were derived with.
     pub settings: TuningSettings,
     /// Λ = ωI.
-    pub lambda: Matrix<N, N>,
+    pub sliding_gain: Matrix<N, N>,
     /// K_D = ω·D(q_home; λ_nominal).
     pub kd: Matrix<N, N>,
     /// Diagonal of Γ.
@@ -142,7 +142,7 @@ impl<const N: usize, const P: usize> ModelTuning<N, P> {
         let gamma = energy.map(|d| settings.adaptation * omega * omega / (P as f64 * (d + floor)));
         Ok(Self {
             settings,
-            lambda: Matrix::identity() * omega,
+            sliding_gain: Matrix::identity() * omega,
             kd: d_home * omega,
             gamma,
             column_energy: energy,
@@ -155,10 +155,10 @@ impl<const N: usize, const P: usize> ModelTuning<N, P> {
     }
 
     /// A Slotine–Li (or composite tracking) configuration with these gains, starting from
-    /// λ̂(0) = `lambda0`, no modification.
-    pub fn slotine_li_config(&self, lambda0: &Vector<P>) -> SlotineLiConfig<N, P> {
-        let mut cfg = SlotineLiConfig::new(1.0, 1.0, 1.0, *lambda0);
-        cfg.lambda = self.lambda;
+    /// λ̂(0) = `lambda_hat0`, no modification.
+    pub fn slotine_li_config(&self, lambda_hat0: &Vector<P>) -> SlotineLiConfig<N, P> {
+        let mut cfg = SlotineLiConfig::new(1.0, 1.0, 1.0, *lambda_hat0);
+        cfg.sliding_gain = self.sliding_gain;
         cfg.kd = self.kd;
         cfg.gamma = self.gamma;
         cfg

@@ -47,7 +47,8 @@ impl<M: Manipulator<N, P>, const N: usize, const P: usize> Plant<M, N, P> {
         lambda: &Vector<P>,
     ) -> Vector<N> {
         let d = self.model.mass_matrix(q, lambda);
-        let rhs = tau - self.model.coriolis(q, qd, lambda) - self.model.gravity(q, lambda);
+        let rhs =
+            tau - self.model.coriolis_and_friction(q, qd, lambda) - self.model.gravity(q, lambda);
         d.cholesky().map_or_else(Vector::zeros, |ch| ch.solve(&rhs))
     }
 }

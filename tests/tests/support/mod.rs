@@ -119,8 +119,16 @@ impl Oracle {
     }
 
     /// Coriolis, centrifugal and friction torques.
-    pub fn coriolis<const N: usize>(&self, q: &Vector<N>, qd: &Vector<N>) -> Vector<N> {
-        vector(&self.robot.coriolis(q.as_slice(), qd.as_slice()))
+    pub fn coriolis_and_friction<const N: usize>(
+        &self,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+    ) -> Vector<N> {
+        vector(
+            &self
+                .robot
+                .coriolis_and_friction(q.as_slice(), qd.as_slice()),
+        )
     }
 
     pub fn gravity<const N: usize>(&self, q: &Vector<N>) -> Vector<N> {

@@ -42,7 +42,7 @@ fn mass_matrix(q: &Vector<2>, p: Link2) -> Matrix<2, 2> {
     Matrix::<2, 2>::new(d11, d12, d12, p.j)
 }
 
-fn coriolis(q: &Vector<2>, qd: &Vector<2>, p: Link2) -> Vector<2> {
+fn coriolis_forces(q: &Vector<2>, qd: &Vector<2>, p: Link2) -> Vector<2> {
     let k = L1 * p.h * q[1].sin();
     Vector::<2>::new(
         -k * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]),
@@ -170,13 +170,18 @@ impl Manipulator<2, 2> for Planar2 {
         lambda: &Vector<2>,
     ) -> Vector<2> {
         let p = Self::link2(lambda);
-        mass_matrix(q, p) * qdd + coriolis(q, qd, p) + gravity(q, p)
+        mass_matrix(q, p) * qdd + coriolis_forces(q, qd, p) + gravity(q, p)
     }
     fn mass_matrix(&self, q: &Vector<2>, lambda: &Vector<2>) -> Matrix<2, 2> {
         mass_matrix(q, Self::link2(lambda))
     }
-    fn coriolis(&self, q: &Vector<2>, qd: &Vector<2>, lambda: &Vector<2>) -> Vector<2> {
-        coriolis(q, qd, Self::link2(lambda))
+    fn coriolis_and_friction(
+        &self,
+        q: &Vector<2>,
+        qd: &Vector<2>,
+        lambda: &Vector<2>,
+    ) -> Vector<2> {
+        coriolis_forces(q, qd, Self::link2(lambda))
     }
     fn coriolis_matrix(&self, q: &Vector<2>, qd: &Vector<2>, lambda: &Vector<2>) -> Matrix<2, 2> {
         coriolis_matrix(q, qd, Self::link2(lambda))
@@ -185,7 +190,7 @@ impl Manipulator<2, 2> for Planar2 {
         gravity(q, Self::link2(lambda))
     }
     /// docs/paper.md §6.3, Ψ̃_D.
-    fn regressor_mass(&self, q: &Vector<2>, u: &Vector<2>) -> Matrix<2, 2> {
+    fn regressor_mass_times(&self, q: &Vector<2>, u: &Vector<2>) -> Matrix<2, 2> {
         let c2 = q[1].cos();
         let s = u[0] + u[1];
         Matrix::<2, 2>::new(
@@ -196,7 +201,7 @@ impl Manipulator<2, 2> for Planar2 {
         )
     }
     /// docs/paper.md §6.3, Ψ_C.
-    fn regressor_coriolis(&self, q: &Vector<2>, qd: &Vector<2>) -> Matrix<2, 2> {
+    fn regressor_coriolis_and_friction(&self, q: &Vector<2>, qd: &Vector<2>) -> Matrix<2, 2> {
         let s2 = q[1].sin();
         Matrix::<2, 2>::new(
             0.0,
@@ -217,7 +222,9 @@ impl Manipulator<2, 2> for Planar2 {
         )
     }
     fn regressor(&self, q: &Vector<2>, qd: &Vector<2>, u: &Vector<2>) -> Matrix<2, 2> {
-        self.regressor_mass(q, u) + self.regressor_coriolis(q, qd) + self.regressor_gravity(q)
+        self.regressor_mass_times(q, u)
+            + self.regressor_coriolis_and_friction(q, qd)
+            + self.regressor_gravity(q)
     }
     /// D̃u + g̃ = [(I1 + ¼ m1 l1²) u1 + ½ m1 l1 g c1, 0].
     fn known(&self, q: &Vector<2>, _qd: &Vector<2>, u: &Vector<2>) -> Vector<2> {
@@ -305,13 +312,18 @@ impl Manipulator<2, 3> for Planar2Standard {
         lambda: &Vector<3>,
     ) -> Vector<2> {
         let p = Self::link2(lambda);
-        mass_matrix(q, p) * qdd + coriolis(q, qd, p) + gravity(q, p)
+        mass_matrix(q, p) * qdd + coriolis_forces(q, qd, p) + gravity(q, p)
     }
     fn mass_matrix(&self, q: &Vector<2>, lambda: &Vector<3>) -> Matrix<2, 2> {
         mass_matrix(q, Self::link2(lambda))
     }
-    fn coriolis(&self, q: &Vector<2>, qd: &Vector<2>, lambda: &Vector<3>) -> Vector<2> {
-        coriolis(q, qd, Self::link2(lambda))
+    fn coriolis_and_friction(
+        &self,
+        q: &Vector<2>,
+        qd: &Vector<2>,
+        lambda: &Vector<3>,
+    ) -> Vector<2> {
+        coriolis_forces(q, qd, Self::link2(lambda))
     }
     fn coriolis_matrix(&self, q: &Vector<2>, qd: &Vector<2>, lambda: &Vector<3>) -> Matrix<2, 2> {
         coriolis_matrix(q, qd, Self::link2(lambda))
@@ -319,11 +331,11 @@ impl Manipulator<2, 3> for Planar2Standard {
     fn gravity(&self, q: &Vector<2>, lambda: &Vector<3>) -> Vector<2> {
         gravity(q, Self::link2(lambda))
     }
-    fn regressor_mass(&self, q: &Vector<2>, u: &Vector<2>) -> Matrix<2, 3> {
+    fn regressor_mass_times(&self, q: &Vector<2>, u: &Vector<2>) -> Matrix<2, 3> {
         let z = Vector::<2>::zeros();
         standard_columns(q, &z, &z, u, false)
     }
-    fn regressor_coriolis(&self, q: &Vector<2>, qd: &Vector<2>) -> Matrix<2, 3> {
+    fn regressor_coriolis_and_friction(&self, q: &Vector<2>, qd: &Vector<2>) -> Matrix<2, 3> {
         standard_columns(q, qd, qd, &Vector::<2>::zeros(), false)
     }
     fn regressor_gravity(&self, q: &Vector<2>) -> Matrix<2, 3> {
