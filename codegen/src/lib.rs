@@ -8,7 +8,7 @@
 //! | read a URDF into the validated tree | [`model::load_urdf`], [`model::Model`] |
 //! | read a spec (`robot.toml`) | [`Spec::load`], [`Spec::parse`] |
 //! | evaluate the dynamics numerically (the oracle) | [`numeric::Robot`] |
-//! | the symbolic functions before emission: evaluate, count operations | [`derive`] → [`Derived`], [`FunctionId`], [`Inputs`], [`op_counts`], [`nominal_op_counts`] |
+//! | the symbolic functions before emission: evaluate, count operations | [`derive`] → [`Derived`], [`FunctionId`], [`Inputs`], [`CompiledFunction`], [`op_counts`], [`nominal_op_counts`] |
 //!
 //! The `dynreg` command line (`inspect`, `eval`, `generate`) is behind the default feature `cli`;
 //! a build script depends on this crate with `default-features = false` and does not compile
@@ -32,8 +32,8 @@ pub mod write;
 
 pub use builder::{Builder, Error, Generated, generate_to_string, write_atomically};
 pub use derive::{
-    APPROXIMATE_LIMIT, BaseParameters, Derived, FunctionId, Inputs, Report, base_parameters,
-    derive, derive_model, nominal_op_counts, reduce,
+    APPROXIMATE_LIMIT, BaseParameters, CompiledFunction, Derived, FunctionId, Inputs, Report,
+    base_parameters, derive, derive_model, nominal_op_counts, reduce,
 };
 pub use dynreg::ParamKind;
 pub use emit::op_counts;

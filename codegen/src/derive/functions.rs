@@ -203,6 +203,16 @@ impl Derived {
         &self.param_kinds
     }
 
+    /// Names of the moving joints, as `JOINT_NAMES` lists them.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// For a base model, how its λ relates to the full λ (`None` for a full model).
+    pub fn base(&self) -> Option<&super::BaseParameters> {
+        self.base.as_ref()
+    }
+
     /// Number of degrees of freedom N.
     pub fn n(&self) -> usize {
         self.joint_names.len()
@@ -703,6 +713,14 @@ impl Derived {
         Some(self.graph.eval(&f.outputs, &env))
     }
 
+    /// A function prepared for many evaluations: only the nodes it reaches, in order.
+    pub fn compile(&self, id: FunctionId) -> Option<CompiledFunction> {
+        let f = self.function(id)?;
+        Some(CompiledFunction {
+            tape: self.graph.tape(&f.outputs),
+        })
+    }
+
     /// Evaluates a function's outputs in f32, as the generated f32 code does: inputs rounded to
     /// f32, sin and cos taken in f32.
     pub fn eval_f32(&self, id: FunctionId, inputs: &Inputs<'_>) -> Option<Vec<f32>> {
@@ -718,6 +736,29 @@ impl Derived {
             }
         };
         Some(self.graph.eval_f32(&f.outputs, &env))
+    }
+}
+
+/// A function of a [`Derived`] ready to evaluate many times ([`Derived::compile`]); the same
+/// values as [`Derived::eval`].
+#[derive(Clone, Debug)]
+pub struct CompiledFunction {
+    tape: crate::expr::Tape,
+}
+
+impl CompiledFunction {
+    /// The outputs in f64 (column-major).
+    pub fn eval(&self, inputs: &Inputs<'_>) -> Vec<f64> {
+        let env = |var: Var| {
+            let (x, read) = raw_input(inputs, var);
+            match read {
+                Read::Value => x,
+                Read::Sin => x.sin(),
+                Read::Cos => x.cos(),
+                Read::Sign => sign(x),
+            }
+        };
+        self.tape.eval(&env)
     }
 }
 

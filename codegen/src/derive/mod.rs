@@ -8,7 +8,9 @@ pub mod functions;
 pub mod rnea;
 
 pub use base::{APPROXIMATE_LIMIT, BaseParameters, Report, base_parameters, derive_model, reduce};
-pub use functions::{Derived, Function, FunctionId, Inputs, derive, nominal_op_counts};
+pub use functions::{
+    CompiledFunction, Derived, Function, FunctionId, Inputs, derive, nominal_op_counts,
+};
 
 #[cfg(test)]
 mod tests;

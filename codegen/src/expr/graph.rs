@@ -391,6 +391,48 @@ impl Graph {
         roots.iter().map(|r| values[r.index()]).collect()
     }
 
+    /// The nodes `roots` reach, renumbered in id order, so that evaluating them many times costs
+    /// those nodes only (not every node before the largest root, as [`Graph::eval`] does).
+    pub fn tape(&self, roots: &[NodeId]) -> Tape {
+        let max = roots.iter().map(|r| r.index()).max().map_or(0, |m| m + 1);
+        let mut reached = vec![false; max];
+        for r in roots {
+            reached[r.index()] = true;
+        }
+        for i in (0..max).rev() {
+            if !reached[i] {
+                continue;
+            }
+            match self.nodes[i] {
+                Node::Add(a, b) | Node::Mul(a, b) => {
+                    reached[a.index()] = true;
+                    reached[b.index()] = true;
+                }
+                Node::Neg(a) => reached[a.index()] = true,
+                Node::Const(_) | Node::Var(_) => {}
+            }
+        }
+        let mut position = vec![0u32; max];
+        let mut nodes = Vec::new();
+        let at = |position: &[u32], id: NodeId| NodeId(position[id.index()]);
+        for i in 0..max {
+            if !reached[i] {
+                continue;
+            }
+            position[i] = nodes.len() as u32;
+            nodes.push(match self.nodes[i] {
+                Node::Add(a, b) => Node::Add(at(&position, a), at(&position, b)),
+                Node::Mul(a, b) => Node::Mul(at(&position, a), at(&position, b)),
+                Node::Neg(a) => Node::Neg(at(&position, a)),
+                other => other,
+            });
+        }
+        Tape {
+            nodes,
+            roots: roots.iter().map(|r| position[r.index()]).collect(),
+        }
+    }
+
     /// Evaluates nodes in f32, every constant rounded to f32 first: what generated f32 code
     /// computes, operation for operation.
     pub fn eval_f32(&self, roots: &[NodeId], env: &dyn Fn(Var) -> f32) -> Vec<f32> {
@@ -536,5 +578,30 @@ mod tests {
                 neg: 0
             }
         );
+    }
+}
+
+/// The nodes some outputs reach, in evaluation order ([`Graph::tape`]).
+#[derive(Clone, Debug)]
+pub struct Tape {
+    nodes: Vec<Node>,
+    roots: Vec<u32>,
+}
+
+impl Tape {
+    /// The outputs' values, each variable read through `env` (as [`Graph::eval`]).
+    pub fn eval(&self, env: &dyn Fn(Var) -> f64) -> Vec<f64> {
+        let mut values: Vec<f64> = Vec::with_capacity(self.nodes.len());
+        for node in &self.nodes {
+            let value = match *node {
+                Node::Const(bits) => f64::from_bits(bits),
+                Node::Var(v) => env(v),
+                Node::Add(a, b) => values[a.index()] + values[b.index()],
+                Node::Mul(a, b) => values[a.index()] * values[b.index()],
+                Node::Neg(a) => -values[a.index()],
+            };
+            values.push(value);
+        }
+        self.roots.iter().map(|&r| values[r as usize]).collect()
     }
 }

@@ -8,5 +8,5 @@ pub mod graph;
 pub mod opt;
 pub mod poly;
 
-pub use graph::{Graph, Node, NodeId, OpCount, Var};
+pub use graph::{Graph, Node, NodeId, OpCount, Tape, Var};
 pub use poly::{Monomial, NumPoly, Poly, monomial_name};
