@@ -4,7 +4,8 @@
 pub mod compare;
 pub mod ilqr;
 pub mod scenario;
-pub mod svg;
+/// The SVG plots live in the identification crate; the examples use them from there.
+pub use dynreg_ident::svg;
 pub mod tuned;
 
 use dynreg::{Manipulator, Vector};

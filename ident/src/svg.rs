@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 
 /// One polyline.
+#[derive(Clone, Debug)]
 pub struct Series<'a> {
     /// Legend text.
     pub label: &'a str,
@@ -15,6 +16,7 @@ pub struct Series<'a> {
 }
 
 /// Axes settings.
+#[derive(Clone, Copy, Debug)]
 pub struct Plot<'a> {
     /// Title above the plot.
     pub title: &'a str,
