@@ -16,13 +16,15 @@
 //! ‖W(Yθ + known − τ)‖² = ‖Rθ − z‖² + constant, so the fit minimizes
 //! ‖Rθ(η) − z‖² + Σₖ (ρ·c̄·sₖ·(ηₖ − η_prior,ₖ))²: the data term is the torque misfit itself (so
 //! the result reproduces the base parameters the data determine, in the metric the data give),
-//! and the small prior term (ρ = 10⁻² of the mean column norm c̄ of R by default, sₖ = ‖∂θ/∂ηₖ‖
+//! and the small prior term (ρ = 10⁻³ of the mean column norm c̄ of R by default, sₖ = ‖∂θ/∂ηₖ‖
 //! at the prior) fixes the directions the data cannot see — the unidentifiable and regrouped
 //! parts of λ — near the prior (the URDF's values). The prior is taken in η, not in θ, on
 //! purpose: the nearest θ to the prior on the data's solution set often lies on the boundary of
 //! the consistent set (a singular pseudo-inertia, a body flat as a sheet), while in η that
 //! boundary is infinitely far, so the result stays strictly inside. Levenberg–Marquardt with the analytic Jacobian (∂θ/∂η in closed form,
-//! Marquardt's diagonal scaling) from η of the prior.
+//! Marquardt's diagonal scaling), started from the data's solution nearest the prior,
+//! θ_prior + R⁺(z − Rθ_prior), with any body that is not physical there raised to a small
+//! positive pseudo-inertia (or from the prior itself when that is better).
 
 use crate::estimate::Stacked;
 use crate::{IdentError, Samples};
@@ -98,7 +100,7 @@ pub struct ConsistentConfig {
 impl Default for ConsistentConfig {
     fn default() -> Self {
         ConsistentConfig {
-            prior_weight: 1e-2,
+            prior_weight: 1e-3,
             iterations: 1000,
         }
     }
@@ -334,10 +336,27 @@ pub fn fit(
         }
         out
     };
+    // Start from the data's solution nearest the prior (θ_prior + R⁺(z − Rθ_prior)), made
+    // consistent, when that is better than the prior itself.
     let mut eta = eta0.clone();
     let (mut th, mut dth) = theta(&roles, &eta, p);
     let mut res = residual(&th, &eta);
     let mut cost = res.norm_squared();
+    let svd = r_mat.clone().svd(true, true);
+    let tol = 1e-10 * svd.singular_values.max();
+    if let Ok(step) = svd.solve(&(&z - &r_mat * DVector::from_column_slice(prior)), tol) {
+        let start: Vec<f64> = prior.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+        let eta_start = initial(&roles, &start);
+        let (t_th, t_dth) = theta(&roles, &eta_start, p);
+        let t_res = residual(&t_th, &eta_start);
+        if t_res.norm_squared() < cost {
+            cost = t_res.norm_squared();
+            eta = eta_start;
+            th = t_th;
+            dth = t_dth;
+            res = t_res;
+        }
+    }
     let mut mu = 1e-3;
     let mut iterations = 0;
     for it in 0..config.iterations {

@@ -127,7 +127,7 @@ pub enum Weighting {
     /// Ordinary least squares: every row alike.
     Ordinary,
     /// Weighted least squares: row j of every sample divided by joint j's noise standard deviation,
-    /// estimated from the residuals of the ordinary fit.
+    /// estimated from the residuals of the ordinary fit, then of each weighted fit (three rounds).
     PerJoint,
 }
 
@@ -152,16 +152,22 @@ pub fn least_squares(
     let fit = match weighting {
         Weighting::Ordinary => ordinary,
         Weighting::PerJoint => {
+            // The ordinary fit favours the joints with large torques, so its residuals overstate
+            // the noise of the others: re-estimate the levels from each weighted fit (three
+            // rounds settle them to well under 1 %).
             let dof = (rows - p) as f64 / rows as f64;
-            let sigma: Vec<f64> = ordinary
-                .residual_rms
-                .iter()
-                .map(|r| {
-                    let s = r / dof.sqrt();
-                    if s > 0.0 { s } else { f64::MIN_POSITIVE }
-                })
-                .collect();
-            let mut fit = solve(stacked, &y, &sigma, names)?;
+            let mut fit = ordinary;
+            for _ in 0..3 {
+                let sigma: Vec<f64> = fit
+                    .residual_rms
+                    .iter()
+                    .map(|r| {
+                        let s = r / dof.sqrt();
+                        if s > 0.0 { s } else { f64::MIN_POSITIVE }
+                    })
+                    .collect();
+                fit = solve(stacked, &y, &sigma, names)?;
+            }
             fit.weighted = true;
             fit
         }

@@ -11,6 +11,7 @@
 //! | physically consistent parameters: log-Cholesky coordinates, Levenberg–Marquardt | [`consistent`] |
 //! | validation on another log: RMS, max, R² per joint, SVG plots | [`validate`], [`svg`] |
 //! | URDF `<inertial>` values and robot.toml nominal values | [`export`] |
+//! | simulated logs with encoder quantization and torque noise | [`study`] |
 //!
 //! The command line `dynreg-ident` (excite, estimate, validate, export) runs all of it on any
 //! robot.toml; see docs/identification.md.
@@ -25,6 +26,7 @@ pub mod filter;
 pub mod fourier;
 pub mod log;
 pub mod model;
+pub mod study;
 pub mod svg;
 pub mod validate;
 
