@@ -17,19 +17,23 @@
 //! ‖Rθ(η) − z‖² + Σₖ (ρ·c̄·sₖ·(ηₖ − η_prior,ₖ))²: the data term is the torque misfit itself (so
 //! the result reproduces the base parameters the data determine, in the metric the data give),
 //! and the small prior term (ρ = 10⁻³ of the mean column norm c̄ of R by default, sₖ = ‖∂θ/∂ηₖ‖
-//! at the prior) fixes the directions the data cannot see — the unidentifiable and regrouped
+//! at the prior, at least 10⁻³ of the largest) fixes the directions the data cannot see — the unidentifiable and regrouped
 //! parts of λ — near the prior (the URDF's values). The prior is taken in η, not in θ, on
 //! purpose: the nearest θ to the prior on the data's solution set often lies on the boundary of
 //! the consistent set (a singular pseudo-inertia, a body flat as a sheet), while in η that
 //! boundary is infinitely far, so the result stays strictly inside. Levenberg–Marquardt with the analytic Jacobian (∂θ/∂η in closed form,
 //! Marquardt's diagonal scaling), started from the data's solution nearest the prior,
 //! θ_prior + R⁺(z − Rθ_prior), with any body that is not physical there raised to a small
-//! positive pseudo-inertia (or from the prior itself when that is better).
+//! positive pseudo-inertia (or from the prior itself when that is better). A body the fit leaves
+//! within rounding of the boundary is lifted to λ_min(J) = 10⁻⁶·tr(J) at the end.
 
 use crate::estimate::Stacked;
 use crate::{IdentError, Samples};
 use dynreg::{Axis, InertiaEntry, ParamKind};
 use nalgebra::{DMatrix, DVector, Matrix4};
+
+/// Smallest eigenvalue of a fitted body's pseudo-inertia relative to its trace.
+pub const MIN_RELATIVE_EIGENVALUE: f64 = 1e-6;
 
 /// How one entry (or body) of λ is parametrized.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -324,8 +328,11 @@ pub fn fit(
     let dim = eta0.len();
     // The prior acts in η, each coordinate weighted by how much it moves λ there.
     let (_, dth0) = theta(&roles, &eta0, p);
+    // A coordinate that barely moves λ at the prior (the α of a nearly massless body) still gets
+    // a thousandth of the largest weight, so the data cannot push it off to −∞.
+    let widest = (0..dim).map(|k| dth0.column(k).norm()).fold(0.0, f64::max);
     let prior_scale: Vec<f64> = (0..dim)
-        .map(|k| w_prior * dth0.column(k).norm().max(1e-12))
+        .map(|k| w_prior * dth0.column(k).norm().max(1e-3 * widest).max(1e-12))
         .collect();
     let residual = |th: &DVector<f64>, eta: &[f64]| -> DVector<f64> {
         let data = &r_mat * th - &z;
@@ -397,6 +404,24 @@ pub fn fit(
         }
         if !improved {
             break;
+        }
+    }
+    // A body the data flattened to the edge of the set (a pseudo-inertia with eigenvalues at
+    // rounding level) is lifted to λ_min(J) = 10⁻⁶·tr(J): a change far below any torque the data
+    // resolve, and what keeps every body inside the set in floating point.
+    for role in &roles {
+        if let Role::Body(idx) = *role {
+            let pi: [f64; 10] = std::array::from_fn(|k| th[idx[k]]);
+            let mut j = dynreg::control::robust::pseudo_inertia(&pi);
+            let floor = MIN_RELATIVE_EIGENVALUE * j.trace();
+            let lo = j.symmetric_eigenvalues().min();
+            if lo < floor {
+                j += Matrix4::identity() * (floor - lo);
+                let lifted = from_pseudo_inertia(&j);
+                for k in 0..10 {
+                    th[idx[k]] = lifted[k];
+                }
+            }
         }
     }
     let min_eigenvalues = roles
