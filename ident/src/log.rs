@@ -143,17 +143,21 @@ pub fn parse_log(text: &str, file: &str, dof: usize, need_tau: bool) -> Result<L
         )
     })?;
     // A column beyond the robot's joints: the log is of another robot.
-    if let Some(&(group, joint, _)) = extra_indices.iter().max_by_key(|(_, j, _)| *j) {
+    if let Some(&(group, joint, _)) = extra_indices.iter().min_by_key(|(_, _, c)| *c) {
         let prefix = GROUPS
             .iter()
             .find(|(g, _)| *g == group)
             .map_or("q", |x| x.1);
+        let most = extra_indices
+            .iter()
+            .map(|(_, j, _)| j + 1)
+            .max()
+            .unwrap_or(joint + 1);
         return Err(at(
             header_line,
             format!(
-                "column `{prefix}{joint}`: the log has at least {} joints, the robot has {dof} \
-                 (columns {prefix}0…{prefix}{})",
-                joint + 1,
+                "column `{prefix}{joint}`: the log has at least {most} joints, the robot has \
+                 {dof} (columns {prefix}0…{prefix}{})",
                 dof.saturating_sub(1)
             ),
         ));
