@@ -50,9 +50,7 @@ pub fn measured(samples: &Samples, noise: &SensorNoise, file: &str) -> (Log, Vec
     let n = samples.q.first().map_or(0, Vec::len);
     let tau = samples.tau.clone().unwrap_or_default();
     let sigma: Vec<f64> = (0..n)
-        .map(|j| {
-            noise.torque_fraction * tau.iter().map(|r| r[j].abs()).fold(0.0, f64::max)
-        })
+        .map(|j| noise.torque_fraction * tau.iter().map(|r| r[j].abs()).fold(0.0, f64::max))
         .collect();
     let step = std::f64::consts::TAU / 2f64.powi(noise.encoder_bits as i32);
     let mut rng = Rng::new(noise.seed);

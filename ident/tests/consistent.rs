@@ -2,24 +2,35 @@
 //! every URDF with all its bodies' standard parameters) comes out inside the runtime's physical
 //! set, and on data from a consistent arm it predicts the torques as well as least squares.
 
+// Per-joint quantities of several vectors are compared by one joint index.
+#![allow(clippy::needless_range_loop)]
+
 use dynreg::control::robust::PhysicalSet;
 use dynreg::{Axis, InertiaEntry, Manipulator, ParamKind, Vector};
 use dynreg_codegen::{Spec, derive};
 use dynreg_ident::consistent::{self, ConsistentConfig, Role, roles};
 use dynreg_ident::estimate::{Weighting, least_squares, predict, stack};
+use dynreg_ident::filter::{Preprocess, prepare};
 use dynreg_ident::fourier::Fourier;
 use dynreg_ident::study::{SensorNoise, exact, measured};
-use dynreg_ident::filter::{Preprocess, prepare};
 use dynreg_ident::{Model, SpecModel, generated};
 use std::path::Path;
 
 /// A smooth motion of every joint (±0.6 rad about 0.3 rad, a few harmonics), at rest at the ends.
 fn motion(n: usize) -> Fourier {
     let free: Vec<Vec<f64>> = (0..n)
-        .map(|j| (0..3).map(|l| 0.3 * ((j * 7 + l * 3) as f64).sin()).collect())
+        .map(|j| {
+            (0..3)
+                .map(|l| 0.3 * ((j * 7 + l * 3) as f64).sin())
+                .collect()
+        })
         .collect();
     let free_b: Vec<Vec<f64>> = (0..n)
-        .map(|j| (0..3).map(|l| 0.2 * ((j * 5 + l * 11) as f64).cos()).collect())
+        .map(|j| {
+            (0..3)
+                .map(|l| 0.2 * ((j * 5 + l * 11) as f64).cos())
+                .collect()
+        })
         .collect();
     Fourier::from_free(0.2, vec![0.3; n], &free, &free_b)
 }
@@ -29,10 +40,26 @@ fn fit_on(model: &dyn Model, seed: u64) -> (Vec<f64>, consistent::Consistent) {
     let kinds = model.param_kinds();
     let truth = consistent::perturbed(&kinds, &model.nominal(), 0.1, seed);
     let clean = exact(model, &truth, &motion(model.dof()), 200.0, 1.0);
-    let (log, sigma) = measured(&clean, &SensorNoise { encoder_bits: 20, torque_fraction: 0.01, seed }, "log");
+    let (log, sigma) = measured(
+        &clean,
+        &SensorNoise {
+            encoder_bits: 20,
+            torque_fraction: 0.01,
+            seed,
+        },
+        "log",
+    );
     let samples = prepare(&log, &Preprocess::default()).unwrap();
     let sigma: Vec<f64> = sigma.iter().map(|s| s.max(1e-9)).collect();
-    let fit = consistent::fit(&stack(model, &samples), &samples, &kinds, &model.nominal(), &sigma, &ConsistentConfig::default()).unwrap();
+    let fit = consistent::fit(
+        &stack(model, &samples),
+        &samples,
+        &kinds,
+        &model.nominal(),
+        &sigma,
+        &ConsistentConfig::default(),
+    )
+    .unwrap();
     (truth, fit)
 }
 
@@ -41,9 +68,17 @@ static CHECKED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize:
 macro_rules! generated_model_is_consistent {
     ($module:ident, $ty:ident, $n:expr, $p:expr) => {{
         let model = generated(dynreg_robots::$module::$ty);
-        let set = PhysicalSet::from_kinds(&<dynreg_robots::$module::$ty as Manipulator<$n, $p>>::PARAM_KINDS, 0.0);
+        let set = PhysicalSet::from_kinds(
+            &<dynreg_robots::$module::$ty as Manipulator<$n, $p>>::PARAM_KINDS,
+            0.0,
+        );
         let (_, fit) = fit_on(&model, 5);
-        assert!(set.contains(&Vector::<$p>::from_column_slice(&fit.lambda)), "{}: {:?}", stringify!($module), fit.lambda);
+        assert!(
+            set.contains(&Vector::<$p>::from_column_slice(&fit.lambda)),
+            "{}: {:?}",
+            stringify!($module),
+            fit.lambda
+        );
         CHECKED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     }};
 }
@@ -73,18 +108,33 @@ fn body_kinds() -> [ParamKind; 10] {
 fn every_urdf_with_standard_bodies_fits_consistent_bodies() {
     let set = PhysicalSet::from_kinds(&body_kinds(), 0.0);
     let robots = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots");
-    for (robot, tip) in [("awkward", "tool"), ("kinova", "j2s6s200_end_effector"), ("panda", "panda_hand_tcp"), ("planar2", "tip"), ("ur5", "tool0"), ("xarm7", "link_eef")] {
+    for (robot, tip) in [
+        ("awkward", "tool"),
+        ("kinova", "j2s6s200_end_effector"),
+        ("panda", "panda_hand_tcp"),
+        ("planar2", "tip"),
+        ("ur5", "tool0"),
+        ("xarm7", "link_eef"),
+    ] {
         let path = robots.join(robot).join("robot.urdf");
         let urdf = dynreg_codegen::model::load_urdf(&path).unwrap();
         let spec_path = robots.join(robot).join("standard.toml");
-        let spec = Spec::parse(&format!("urdf = \"robot.urdf\"\ntip = \"{tip}\"\nstandard_bodies = true\n"), &spec_path, &urdf).unwrap();
+        let spec = Spec::parse(
+            &format!("urdf = \"robot.urdf\"\ntip = \"{tip}\"\nstandard_bodies = true\n"),
+            &spec_path,
+            &urdf,
+        )
+        .unwrap();
         let model = SpecModel::new(derive(&urdf, &spec).unwrap());
         let (_, fit) = fit_on(&model, 9);
         let mut bodies = 0;
         for role in roles(&model.param_kinds()) {
             if let Role::Body(idx) = role {
                 let pi = Vector::<10>::from_fn(|k, _| fit.lambda[idx[k]]);
-                assert!(set.contains(&pi) && pi[0] > 0.0, "{robot}: body {bodies}: {pi:?}");
+                assert!(
+                    set.contains(&pi) && pi[0] > 0.0,
+                    "{robot}: body {bodies}: {pi:?}"
+                );
                 bodies += 1;
             }
         }
@@ -96,7 +146,9 @@ fn every_urdf_with_standard_bodies_fits_consistent_bodies() {
 /// noise level of the unconstrained weighted least squares (UR5 and Panda, 1 % torque noise).
 #[test]
 fn consistent_fit_predicts_like_least_squares() {
-    use dynreg_robots::{panda::Panda, panda_base::PandaBase, ur5_base::Ur5Base, ur5_standard::Ur5Standard};
+    use dynreg_robots::{
+        panda::Panda, panda_base::PandaBase, ur5_base::Ur5Base, ur5_standard::Ur5Standard,
+    };
     let pairs: [(&str, &dyn Model, &dyn Model); 2] = [
         ("ur5", &generated(Ur5Base), &generated(Ur5Standard)),
         ("panda", &generated(PandaBase), &generated(Panda)),
@@ -104,17 +156,54 @@ fn consistent_fit_predicts_like_least_squares() {
     for (robot, base, full) in pairs {
         let truth = consistent::perturbed(&full.param_kinds(), &full.nominal(), 0.1, 4);
         let clean = exact(full, &truth, &motion(full.dof()), 500.0, 2.0);
-        let (log, sigma) = measured(&clean, &SensorNoise { encoder_bits: 20, torque_fraction: 0.01, seed: 4 }, "log");
-        let samples = prepare(&log, &Preprocess { decimate: 5, ..Preprocess::default() }).unwrap();
+        let (log, sigma) = measured(
+            &clean,
+            &SensorNoise {
+                encoder_bits: 20,
+                torque_fraction: 0.01,
+                seed: 4,
+            },
+            "log",
+        );
+        let samples = prepare(
+            &log,
+            &Preprocess {
+                decimate: 5,
+                ..Preprocess::default()
+            },
+        )
+        .unwrap();
         let st = stack(base, &samples);
-        let est = least_squares(&st, &samples.stacked_tau().unwrap(), &base.param_names(), Weighting::PerJoint).unwrap();
+        let est = least_squares(
+            &st,
+            &samples.stacked_tau().unwrap(),
+            &base.param_names(),
+            Weighting::PerJoint,
+        )
+        .unwrap();
         let full_st = stack(full, &samples);
-        let fit = consistent::fit(&full_st, &samples, &full.param_kinds(), &full.nominal(), &est.noise_std, &ConsistentConfig::default()).unwrap();
+        let fit = consistent::fit(
+            &full_st,
+            &samples,
+            &full.param_kinds(),
+            &full.nominal(),
+            &est.noise_std,
+            &ConsistentConfig::default(),
+        )
+        .unwrap();
         let (a, b) = (predict(&st, &est.values), predict(&full_st, &fit.lambda));
         let n = full.dof();
         for j in 0..n {
-            let gap = ((0..samples.len()).map(|k| (a[k * n + j] - b[k * n + j]).powi(2)).sum::<f64>() / samples.len() as f64).sqrt();
-            assert!(gap <= 0.1 * sigma[j], "{robot} joint {j}: gap {gap:.3e} vs noise {:.3e}", sigma[j]);
+            let gap = ((0..samples.len())
+                .map(|k| (a[k * n + j] - b[k * n + j]).powi(2))
+                .sum::<f64>()
+                / samples.len() as f64)
+                .sqrt();
+            assert!(
+                gap <= 0.1 * sigma[j],
+                "{robot} joint {j}: gap {gap:.3e} vs noise {:.3e}",
+                sigma[j]
+            );
         }
     }
 }

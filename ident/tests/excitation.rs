@@ -2,10 +2,13 @@
 //! Fourier trajectories within the same limits, every limit respected, at rest at both ends,
 //! deterministic for a seed.
 
+// Per-joint quantities of several vectors are compared by one joint index.
+#![allow(clippy::needless_range_loop)]
+
+use dynreg_ident::estimate::{predict, stack};
 use dynreg_ident::excite::{ExcitationConfig, condition_of, design, random_trajectory};
 use dynreg_ident::fourier::{Fourier, JointLimits, limits_from_urdf};
 use dynreg_ident::{Model, generated};
-use dynreg_ident::estimate::{predict, stack};
 use dynreg_robots::{panda_base::PandaBase, ur5_base::Ur5Base};
 use std::path::Path;
 
@@ -22,14 +25,30 @@ fn assert_within(f: &Fourier, limits: &[JointLimits], what: &str) {
         let t = f.period() * k as f64 / points as f64;
         let (q, qd, _) = f.state(t);
         for (j, l) in limits.iter().enumerate() {
-            assert!(q[j] >= l.lower && q[j] <= l.upper, "{what}: joint {j} at t = {t}: q = {} outside [{}, {}]", q[j], l.lower, l.upper);
-            assert!(qd[j].abs() <= l.velocity, "{what}: joint {j} at t = {t}: |q̇| = {} above {}", qd[j].abs(), l.velocity);
+            assert!(
+                q[j] >= l.lower && q[j] <= l.upper,
+                "{what}: joint {j} at t = {t}: q = {} outside [{}, {}]",
+                q[j],
+                l.lower,
+                l.upper
+            );
+            assert!(
+                qd[j].abs() <= l.velocity,
+                "{what}: joint {j} at t = {t}: |q̇| = {} above {}",
+                qd[j].abs(),
+                l.velocity
+            );
         }
     }
     for t in [0.0, f.period()] {
         let (_, qd, qdd) = f.state(t);
         for j in 0..qd.len() {
-            assert!(qd[j].abs() < 1e-12 && qdd[j].abs() < 1e-12, "{what}: joint {j} not at rest at t = {t}: {} {}", qd[j], qdd[j]);
+            assert!(
+                qd[j].abs() < 1e-12 && qdd[j].abs() < 1e-12,
+                "{what}: joint {j} not at rest at t = {t}: {} {}",
+                qd[j],
+                qdd[j]
+            );
         }
     }
 }
@@ -40,7 +59,11 @@ fn check(robot: &str, model: &dyn Model) {
     let ex = design(model, &lim, &config, &|_| {}).unwrap();
     assert_within(&ex.trajectory, &lim, robot);
     let cond = condition_of(model, &ex.trajectory, config.samples);
-    assert!((cond / ex.condition - 1.0).abs() < 1e-9, "{robot}: reported {} vs {cond}", ex.condition);
+    assert!(
+        (cond / ex.condition - 1.0).abs() < 1e-9,
+        "{robot}: reported {} vs {cond}",
+        ex.condition
+    );
     // Random coefficients and offsets within the same limits (one common factor brings them in).
     let mut random: Vec<f64> = (0..5)
         .map(|s| {
@@ -50,9 +73,18 @@ fn check(robot: &str, model: &dyn Model) {
         })
         .collect();
     random.sort_by(f64::total_cmp);
-    assert!(5.0 * cond <= random[2], "{robot}: designed {cond:.2}, median random {:.2} ({random:?})", random[2]);
+    assert!(
+        5.0 * cond <= random[2],
+        "{robot}: designed {cond:.2}, median random {:.2} ({random:?})",
+        random[2]
+    );
     // The best random start is what the search improves on.
-    assert!(ex.condition < ex.condition_initial, "{robot}: {} vs start {}", ex.condition, ex.condition_initial);
+    assert!(
+        ex.condition < ex.condition_initial,
+        "{robot}: {} vs start {}",
+        ex.condition,
+        ex.condition_initial
+    );
 }
 
 #[test]
@@ -73,9 +105,15 @@ fn torque_limits_hold_and_the_design_is_deterministic() {
     // Halved efforts, so that they bind.
     let lim: Vec<JointLimits> = limits("ur5", true)
         .into_iter()
-        .map(|l| JointLimits { effort: l.effort.map(|e| 0.25 * e), ..l })
+        .map(|l| JointLimits {
+            effort: l.effort.map(|e| 0.25 * e),
+            ..l
+        })
         .collect();
-    let config = ExcitationConfig { evaluations: 600, ..ExcitationConfig::default() };
+    let config = ExcitationConfig {
+        evaluations: 600,
+        ..ExcitationConfig::default()
+    };
     let a = design(&model, &lim, &config, &|_| {}).unwrap();
     let b = design(&model, &lim, &config, &|_| {}).unwrap();
     assert_eq!(a.trajectory, b.trajectory);
@@ -86,10 +124,21 @@ fn torque_limits_hold_and_the_design_is_deterministic() {
     for (r, t) in tau.iter().enumerate() {
         let e = lim[r % 6].effort.unwrap();
         peak = peak.max(t.abs() / e);
-        assert!(t.abs() <= 1.0001 * e, "joint {}: |τ| = {} above {e}", r % 6, t.abs());
+        assert!(
+            t.abs() <= 1.0001 * e,
+            "joint {}: |τ| = {} above {e}",
+            r % 6,
+            t.abs()
+        );
     }
     assert!(peak > 0.5, "the limits should bind: peak ratio {peak}");
-    let c = design(&model, &lim, &ExcitationConfig { seed: 2, ..config }, &|_| {}).unwrap();
+    let c = design(
+        &model,
+        &lim,
+        &ExcitationConfig { seed: 2, ..config },
+        &|_| {},
+    )
+    .unwrap();
     assert_ne!(a.trajectory, c.trajectory);
 }
 
@@ -98,14 +147,53 @@ fn torque_limits_hold_and_the_design_is_deterministic() {
 fn bad_settings_are_refused() {
     let model = generated(Ur5Base);
     let lim = limits("ur5", false);
-    let bad = |config: ExcitationConfig, lim: &[JointLimits]| design(&model, lim, &config, &|_| {}).unwrap_err().to_string();
-    assert!(bad(ExcitationConfig { harmonics: 1, ..Default::default() }, &lim).contains("harmonics"));
-    assert!(bad(ExcitationConfig { base_frequency: 0.0, ..Default::default() }, &lim).contains("base frequency"));
-    assert!(bad(ExcitationConfig { samples: 5, ..Default::default() }, &lim).contains("cannot determine"));
+    let bad = |config: ExcitationConfig, lim: &[JointLimits]| {
+        design(&model, lim, &config, &|_| {})
+            .unwrap_err()
+            .to_string()
+    };
+    assert!(
+        bad(
+            ExcitationConfig {
+                harmonics: 1,
+                ..Default::default()
+            },
+            &lim
+        )
+        .contains("harmonics")
+    );
+    assert!(
+        bad(
+            ExcitationConfig {
+                base_frequency: 0.0,
+                ..Default::default()
+            },
+            &lim
+        )
+        .contains("base frequency")
+    );
+    assert!(
+        bad(
+            ExcitationConfig {
+                samples: 5,
+                ..Default::default()
+            },
+            &lim
+        )
+        .contains("cannot determine")
+    );
     assert!(bad(ExcitationConfig::default(), &lim[..5]).contains("5 joint limits"));
-    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/ur5/robot.urdf")).unwrap();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/ur5/robot.urdf"),
+    )
+    .unwrap();
     let without = text.replacen("velocity=\"3.15\"", "velocity=\"0\"", 1);
     let urdf = dynreg_codegen::model::parse_urdf(&without, "no-velocity.urdf").unwrap();
     let err = limits_from_urdf(&urdf, false).unwrap_err().to_string();
-    assert!(err.contains("no-velocity.urdf") && err.contains("shoulder_pan_joint") && err.contains("velocity"), "{err}");
+    assert!(
+        err.contains("no-velocity.urdf")
+            && err.contains("shoulder_pan_joint")
+            && err.contains("velocity"),
+        "{err}"
+    );
 }

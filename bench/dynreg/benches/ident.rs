@@ -12,13 +12,17 @@ use dynreg_ident::generated;
 use dynreg_robots::{panda::Panda, panda_base::PandaBase};
 
 fn bench(c: &mut Criterion) {
-    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/robot.urdf");
-    let limits = limits_from_urdf(&dynreg_codegen::model::load_urdf(&urdf).expect("URDF"), false)
-        .expect("limits");
+    let urdf =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/panda/robot.urdf");
+    let limits = limits_from_urdf(
+        &dynreg_codegen::model::load_urdf(&urdf).expect("URDF"),
+        false,
+    )
+    .expect("limits");
     let base = generated(PandaBase);
     let full = generated(Panda);
-    let trajectory =
-        random_trajectory(&base, &limits, &ExcitationConfig::default(), 1, false).expect("trajectory");
+    let trajectory = random_trajectory(&base, &limits, &ExcitationConfig::default(), 1, false)
+        .expect("trajectory");
     // 10,000 samples over one 10 s period.
     let mut samples = trajectory.samples(1000.0, 1.0);
     samples.t.truncate(10_000);
