@@ -32,6 +32,8 @@ pub struct Generated {
     pub inputs: Vec<PathBuf>,
     /// The generated Rust source.
     pub source: String,
+    /// The C header of the model's C ABI, with [`Builder::c_abi`] (`NAME.h`).
+    pub c_header: Option<String>,
 }
 
 pub(crate) fn generate_one(spec_path: &Path, options: EmitOptions) -> Result<Generated, Error> {
@@ -58,6 +60,9 @@ pub(crate) fn generate_one(spec_path: &Path, options: EmitOptions) -> Result<Gen
     let source = emit(&derived, &spec.name, &spec.type_name, &provenance, options)
         .map_err(|e| Error::new(format!("{}: {e}", spec_path.display())))?;
     crate::spec::limits::check_source(&source, &shown)?;
+    let c_header = options
+        .c_abi
+        .then(|| crate::emit::c_abi::header(&derived, &spec.name, &provenance));
     Ok(Generated {
         name: spec.name.clone(),
         type_name: spec.type_name.clone(),
@@ -68,6 +73,7 @@ pub(crate) fn generate_one(spec_path: &Path, options: EmitOptions) -> Result<Gen
         urdf: spec.urdf_path.clone(),
         inputs: vec![spec_path.to_path_buf(), spec.urdf_path.clone()],
         source,
+        c_header,
     })
 }
 
@@ -107,6 +113,7 @@ pub use crate::write::write_atomically;
 /// | [`spec`](Builder::spec), [`specs`](Builder::specs): the `robot.toml` files | none |
 /// | [`out_dir`](Builder::out_dir): where the files go | `OUT_DIR` |
 /// | [`f32`](Builder::f32): also emit every function in single precision (`NAME_f32`) | on |
+/// | [`c_abi`](Builder::c_abi): also emit the C ABI and write its header `NAME.h` | off |
 /// | [`include_file`](Builder::include_file): also write an index of the modules and `for_each_robot!` | off |
 /// | [`quiet`](Builder::quiet): no `cargo:` directives | off |
 #[derive(Clone, Debug)]
@@ -115,6 +122,7 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     quiet: bool,
     f32: bool,
+    c_abi: bool,
     include_file: Option<PathBuf>,
 }
 
@@ -125,6 +133,7 @@ impl Default for Builder {
             out_dir: None,
             quiet: false,
             f32: true,
+            c_abi: false,
             include_file: None,
         }
     }
@@ -141,6 +150,15 @@ impl Builder {
     /// file and its compile time, and unused functions cost nothing at run time.
     pub fn f32(mut self, on: bool) -> Self {
         self.f32 = on;
+        self
+    }
+
+    /// Whether to emit the C ABI too: a module `c_abi` of `#[no_mangle] extern "C"` functions
+    /// `NAME_FUNCTION` (one per f64 function; arrays through pointers, column-major, a null
+    /// pointer answered with status 1), and its C header `NAME.h` next to `NAME.rs`. Off by
+    /// default; docs/c-api.md describes both.
+    pub fn c_abi(mut self, on: bool) -> Self {
+        self.c_abi = on;
         self
     }
 
@@ -192,7 +210,11 @@ impl Builder {
             if !self.quiet {
                 println!("cargo:rerun-if-changed={}", spec.display());
             }
-            let generated = generate_one(spec, EmitOptions { f32: self.f32 })?;
+            let options = EmitOptions {
+                f32: self.f32,
+                c_abi: self.c_abi,
+            };
+            let generated = generate_one(spec, options)?;
             if !self.quiet {
                 for input in generated.inputs.iter().skip(1) {
                     println!("cargo:rerun-if-changed={}", input.display());
@@ -211,6 +233,13 @@ impl Builder {
                 &generated.source,
                 &inputs,
             )?;
+            if let Some(header) = &generated.c_header {
+                crate::write::write_output(
+                    &out_dir.join(format!("{}.h", generated.name)),
+                    header,
+                    &inputs,
+                )?;
+            }
             written.push(generated);
         }
         if let Some(file) = &self.include_file {

@@ -7,6 +7,9 @@
 //! [`crate::write`]). With `--check` nothing is written: the exit code is 0 when FILE holds
 //! exactly what would be generated and 1 when it is stale or missing, with a message that names
 //! the command to refresh it.
+//!
+//! `--c-header FILE` adds the C ABI to the generated Rust (module `c_abi`) and writes its C
+//! header to FILE (checked, not written, with `--check`); see docs/c-api.md.
 
 use crate::builder::{Generated, generate_one};
 use crate::emit::EmitOptions;
@@ -15,6 +18,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(clap::Args, Debug)]
+#[command(group = clap::ArgGroup::new("output_or_header").args(["output", "c_header"]).multiple(true))]
 pub struct Args {
     /// The robot spec (robot.toml).
     pub spec: PathBuf,
@@ -23,8 +27,11 @@ pub struct Args {
     pub output: Option<PathBuf>,
     /// Do not write: exit non-zero when the output file is missing or differs from what would be
     /// generated.
-    #[arg(long, requires = "output")]
+    #[arg(long, requires = "output_or_header")]
     pub check: bool,
+    /// Also emit the C ABI and write its C header to this file.
+    #[arg(long, value_name = "FILE")]
+    pub c_header: Option<PathBuf>,
 }
 
 /// What `--check` found.
@@ -70,37 +77,71 @@ fn is_stdout(path: &Path) -> bool {
     path == Path::new("-") || path == Path::new("/dev/stdout")
 }
 
-pub fn run(args: Args) -> Result<ExitCode, String> {
-    let Generated { source, inputs, .. } =
-        generate_one(&args.spec, EmitOptions::default()).map_err(|e| e.to_string())?;
-    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
-    match (&args.output, args.check) {
-        (Some(out), _) if is_stdout(out) && args.check => {
-            Err("--check needs a file to compare with, not standard output".to_string())
+/// Checks one file; prints why it is not fresh.
+fn check_file(out: &Path, text: &str, inputs: &[&Path], refresh: &str) -> Result<bool, String> {
+    match freshness(out, text, inputs)? {
+        Freshness::Fresh => Ok(true),
+        Freshness::Missing => {
+            eprintln!("error: {} does not exist: {refresh}", out.display());
+            Ok(false)
         }
-        (Some(out), true) => {
-            let refresh = format!(
-                "regenerate with `dynreg generate {} -o {}`",
-                args.spec.display(),
+        Freshness::Stale { first_difference } => {
+            eprintln!(
+                "error: {} is stale (differs from the generated code at line \
+                 {first_difference}): {refresh}",
                 out.display()
             );
-            match freshness(out, &source, &inputs)? {
-                Freshness::Fresh => Ok(ExitCode::SUCCESS),
-                Freshness::Missing => {
-                    eprintln!("error: {} does not exist: {refresh}", out.display());
-                    Ok(ExitCode::FAILURE)
-                }
-                Freshness::Stale { first_difference } => {
-                    eprintln!(
-                        "error: {} is stale (differs from the generated code at line \
-                         {first_difference}): {refresh}",
-                        out.display()
-                    );
-                    Ok(ExitCode::FAILURE)
-                }
-            }
+            Ok(false)
         }
-        (Some(out), false) if !is_stdout(out) => {
+    }
+}
+
+pub fn run(args: Args) -> Result<ExitCode, String> {
+    let options = EmitOptions {
+        c_abi: args.c_header.is_some(),
+        ..EmitOptions::default()
+    };
+    let Generated {
+        source,
+        inputs,
+        c_header,
+        ..
+    } = generate_one(&args.spec, options).map_err(|e| e.to_string())?;
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    let header = args.c_header.as_deref().zip(c_header.as_deref());
+    if args.check {
+        if args.output.as_deref().is_some_and(is_stdout) {
+            return Err("--check needs a file to compare with, not standard output".to_string());
+        }
+        let mut refresh = format!("regenerate with `dynreg generate {}", args.spec.display());
+        if let Some(out) = &args.output {
+            refresh.push_str(&format!(" -o {}", out.display()));
+        }
+        if let Some(h) = &args.c_header {
+            refresh.push_str(&format!(" --c-header {}", h.display()));
+        }
+        refresh.push('`');
+        let mut fresh = true;
+        if let Some(out) = &args.output {
+            fresh &= check_file(out, &source, &inputs, &refresh)?;
+        }
+        if let Some((path, text)) = header {
+            fresh &= check_file(path, text, &inputs, &refresh)?;
+        }
+        return Ok(if fresh {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::FAILURE
+        });
+    }
+    if let Some((path, text)) = header {
+        if is_stdout(path) {
+            return Err("--c-header needs a file, not standard output".to_string());
+        }
+        write_output(path, text, &inputs).map_err(|e| e.to_string())?;
+    }
+    match &args.output {
+        Some(out) if !is_stdout(out) => {
             write_output(out, &source, &inputs).map_err(|e| e.to_string())?;
             Ok(ExitCode::SUCCESS)
         }

@@ -9,6 +9,7 @@
 //! header and its doc; with [`EmitOptions::f32`] every function is repeated in single precision.
 
 mod base;
+pub mod c_abi;
 mod print;
 
 use crate::derive::{Derived, Function, FunctionId};
@@ -537,11 +538,17 @@ pub struct EmitOptions {
     /// model type (for microcontrollers without a fast f64 unit). On by default: it adds about
     /// half again to the file and its compile time, and unused functions cost nothing at run time.
     pub f32: bool,
+    /// Also emit the C ABI (module `c_abi`, `#[no_mangle] extern "C"` functions named
+    /// `NAME_FUNCTION`); its header is [`c_abi::header`]. Off by default.
+    pub c_abi: bool,
 }
 
 impl Default for EmitOptions {
     fn default() -> Self {
-        Self { f32: true }
+        Self {
+            f32: true,
+            c_abi: false,
+        }
     }
 }
 
@@ -638,6 +645,11 @@ pub fn emit(
         }
     });
     let base_items = d.base.as_ref().map(base::items);
+    let c_items = if options.c_abi {
+        Some(c_abi::items(d, spec_name, type_name)?)
+    } else {
+        None
+    };
     let file = quote! {
         #[doc = #struct_doc]
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -683,6 +695,8 @@ pub fn emit(
         }
 
         #single
+
+        #c_items
     };
     let parsed: syn::File =
         syn::parse2(file).map_err(|e| format!("internal: generated code does not parse: {e}"))?;
