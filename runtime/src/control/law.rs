@@ -486,6 +486,12 @@ where
     pub fn reference_filter(&self) -> Option<&DiscreteFilter<N>> {
         self.reference_filter.as_ref()
     }
+
+    /// The reference, mutably: for a caller that sets each sample before the step, as the C
+    /// layer does.
+    pub fn reference_mut(&mut self) -> &mut R {
+        self.controller.reference_mut()
+    }
 }
 
 impl<L, R, const N: usize, const P: usize> SampledController<N, P> for Sampled<L, R, N, P>
