@@ -1,5 +1,6 @@
 //! Generates one module per robot folder that holds a `robot.toml`, and the `for_each_robot!`
-//! macro that lists them, into OUT_DIR (`robots.rs`, included by lib.rs).
+//! macro that lists them, into OUT_DIR (`robots.rs`, included by lib.rs); each with its C ABI
+//! (module `c_abi`) and C header `NAME.h`, which the C layer (capi/) ships.
 
 use std::path::PathBuf;
 
@@ -16,6 +17,7 @@ fn main() {
     println!("cargo:rerun-if-changed=.");
     if let Err(error) = dynreg_codegen::Builder::new()
         .specs(&specs)
+        .c_abi(true)
         .include_file("robots.rs")
         .generate()
     {
