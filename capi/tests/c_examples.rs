@@ -240,3 +240,61 @@ fn the_cpp_controller_computes_the_torques_of_the_rust_api() {
         );
     }
 }
+
+/// The header of the hostile-names spec (quotes, comment terminators, newlines, non-ASCII in its
+/// URDF names) compiles warning-free, and C reads every name as the same bytes Rust holds.
+#[test]
+fn hostile_names_reach_c_as_the_same_bytes() {
+    let spec = repo().join("tests/specs/hostile/robot.toml");
+    let out_dir = std::env::temp_dir().join(format!("dynreg-capi-hostile-{}", std::process::id()));
+    std::fs::create_dir_all(&out_dir).expect("a temporary folder");
+    dynreg_codegen::Builder::new()
+        .spec(&spec)
+        .c_abi(true)
+        .f32(false)
+        .out_dir(&out_dir)
+        .quiet()
+        .generate()
+        .unwrap_or_else(|e| panic!("{e}"));
+    let program = out_dir.join("names.c");
+    std::fs::write(
+        &program,
+        "#include <stdio.h>\n#include <string.h>\n#include \"hostile.h\"\n\
+         static void put(const char *s) { fwrite(s, 1, strlen(s) + 1, stdout); }\n\
+         int main(void) {\n\
+             for (int i = 0; i < HOSTILE_DOF; ++i) put(HOSTILE_JOINT_NAMES[i]);\n\
+             for (int i = 0; i < HOSTILE_NUM_PARAMS; ++i) put(HOSTILE_PARAM_NAMES[i]);\n\
+             return 0;\n}\n",
+    )
+    .expect("written");
+    let compiler = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
+    let exe = out_dir.join("names");
+    let output = Command::new(&compiler)
+        .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic"])
+        .arg("-I")
+        .arg(&out_dir)
+        .arg(&program)
+        .arg("-o")
+        .arg(&exe)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {compiler}: {e}"));
+    assert!(
+        output.status.success(),
+        "{compiler}: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let printed = Command::new(&exe).output().expect("runs").stdout;
+    let _ = std::fs::remove_dir_all(&out_dir);
+    let (parsed, model) = dynreg_codegen::Spec::load(&spec).unwrap_or_else(|e| panic!("{e}"));
+    let derived = dynreg_codegen::derive_model(&model, &parsed).unwrap_or_else(|e| panic!("{e}"));
+    let mut expected = Vec::new();
+    let joints = model.dofs.iter().map(|&j| model.joints[j].name.as_str());
+    for name in joints.chain(derived.param_names().iter().map(String::as_str)) {
+        expected.extend_from_slice(name.as_bytes());
+        expected.push(0);
+    }
+    assert_eq!(
+        String::from_utf8_lossy(&printed),
+        String::from_utf8_lossy(&expected)
+    );
+}

@@ -173,3 +173,61 @@ fn output_is_the_same_from_another_process() {
         );
     }
 }
+
+#[test]
+fn c_header_writes_the_header_and_the_c_abi_and_check_reads_both() {
+    let dir = scratch("c_header");
+    let (rust, header) = (dir.join("planar2.rs"), dir.join("planar2.h"));
+    let (rust_arg, header_arg) = (
+        rust.to_str().expect("UTF-8"),
+        header.to_str().expect("UTF-8"),
+    );
+    let out = dynreg(&[
+        "generate",
+        PLANAR2,
+        "-o",
+        rust_arg,
+        "--c-header",
+        header_arg,
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let built = dynreg_codegen::Builder::new()
+        .spec(PLANAR2)
+        .c_abi(true)
+        .out_dir(scratch("c_header_builder"))
+        .quiet()
+        .generate()
+        .expect("planar2 generates");
+    let written = std::fs::read_to_string(&header).expect("header written");
+    assert_eq!(Some(&written), built[0].c_header.as_ref());
+    assert!(written.contains("int planar2_mass_matrix("), "{written}");
+    let source = std::fs::read_to_string(&rust).expect("Rust written");
+    assert_eq!(source, built[0].source);
+    assert!(source.contains("pub extern \"C\" fn planar2_mass_matrix("));
+    assert!(
+        !expected().contains("extern \"C\""),
+        "no C ABI without --c-header"
+    );
+
+    // The header alone is enough to check.
+    let out = dynreg(&["generate", PLANAR2, "--check", "--c-header", header_arg]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    std::fs::write(&header, written.replace("PLANAR2_DOF 2", "PLANAR2_DOF 3")).expect("edit");
+    let out = dynreg(&[
+        "generate",
+        PLANAR2,
+        "--check",
+        "-o",
+        rust_arg,
+        "--c-header",
+        header_arg,
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let message = stderr(&out);
+    assert!(message.contains("planar2.h is stale"), "{message}");
+    assert!(
+        message.contains(&format!("--c-header {header_arg}")),
+        "{message}"
+    );
+    assert!(!message.contains("planar2.rs is stale"), "{message}");
+}
