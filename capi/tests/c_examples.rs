@@ -27,17 +27,28 @@ fn repo() -> PathBuf {
         .expect("the repository root exists")
 }
 
-/// libdynreg_capi.a of this build: cargo places it in the profile folder, the parent of the
-/// test binary's `deps/`.
+/// The libdynreg_capi.a this test was built with. `cargo test` leaves it in `deps/` under the
+/// same hash as the rlib the test links (only `cargo build` copies it to the profile folder):
+/// the newest one written before this test binary was linked.
 fn static_library() -> PathBuf {
     let exe = std::env::current_exe().expect("the test binary's path");
-    let profile = exe
-        .parent()
-        .and_then(Path::parent)
-        .expect("target/PROFILE/deps/TEST");
-    let lib = profile.join("libdynreg_capi.a");
-    assert!(lib.is_file(), "{} was not built", lib.display());
-    lib
+    let linked = std::fs::metadata(&exe)
+        .and_then(|m| m.modified())
+        .expect("the test binary's time");
+    let deps = exe.parent().expect("target/PROFILE/deps");
+    let newest = std::fs::read_dir(deps)
+        .expect("deps/ is readable")
+        .filter_map(|e| {
+            let e = e.ok()?;
+            let name = e.file_name().into_string().ok()?;
+            let built = e.metadata().and_then(|m| m.modified()).ok()?;
+            (name.starts_with("libdynreg_capi-") && name.ends_with(".a") && built <= linked)
+                .then(|| (built, e.path()))
+        })
+        .max();
+    newest
+        .map(|(_, path)| path)
+        .unwrap_or_else(|| panic!("no libdynreg_capi-*.a in {}", deps.display()))
 }
 
 /// Compiles and links one example into a temporary folder; returns the executable.
@@ -221,6 +232,7 @@ fn the_c_loop_computes_the_torques_of_the_rust_api() {
     for law in ["nam", "slotine_li"] {
         assert_matches_rust("planar2_loop.c", law, &run(&exe, law));
     }
+    let _ = std::fs::remove_file(&exe);
 }
 
 #[test]
