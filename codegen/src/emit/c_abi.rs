@@ -160,11 +160,11 @@ pub(super) fn items(d: &Derived, spec_name: &str, type_name: &str) -> Result<Tok
     }
     let doc = format!(
         " The C ABI of `{type_name}`: `{spec_name}_FUNCTION` for every function, declared by the \
-         generated header `{spec_name}.h`."
+         generated header `{spec_name}.h`. Pointers arrive as `Option<&…>`, the ABI of a nullable \
+         C pointer, so the one unsafe token is `#[unsafe(no_mangle)]`."
     );
     Ok(quote! {
         #[doc = #doc]
-        // The one unsafe token is `#[unsafe(no_mangle)]`: pointers arrive as `Option<&…>`.
         #[allow(unsafe_code, clippy::similar_names)]
         pub mod c_abi {
             use super::#ty;
