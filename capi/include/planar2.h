@@ -42,7 +42,7 @@ int planar2_mass_matrix(const double q[PLANAR2_DOF], const double lambda[PLANAR2
 
 /* C(q, qd) qd + friction(qd): out is 2 x 1.
    7 mul, 2 add, 0 neg, 1 multiply-add. */
-int planar2_coriolis(const double q[PLANAR2_DOF], const double qd[PLANAR2_DOF], const double lambda[PLANAR2_NUM_PARAMS], double out[2]);
+int planar2_coriolis_and_friction(const double q[PLANAR2_DOF], const double qd[PLANAR2_DOF], const double lambda[PLANAR2_NUM_PARAMS], double out[2]);
 
 /* the Christoffel Coriolis matrix C(q, qd): out is 2 x 2, column-major.
    6 mul, 2 add, 1 neg, 0 multiply-add. */
@@ -58,11 +58,11 @@ int planar2_friction(const double qd[PLANAR2_DOF], const double lambda[PLANAR2_N
 
 /* the regressor of D(q) u: out is 2 x 2, column-major.
    6 mul, 4 add, 0 neg, 3 multiply-add. */
-int planar2_regressor_mass(const double q[PLANAR2_DOF], const double u[PLANAR2_DOF], double out[4]);
+int planar2_regressor_mass_times(const double q[PLANAR2_DOF], const double u[PLANAR2_DOF], double out[4]);
 
 /* the regressor of C(q, qd) qd + friction: out is 2 x 2, column-major.
    6 mul, 2 add, 0 neg, 1 multiply-add. */
-int planar2_regressor_coriolis(const double q[PLANAR2_DOF], const double qd[PLANAR2_DOF], double out[4]);
+int planar2_regressor_coriolis_and_friction(const double q[PLANAR2_DOF], const double qd[PLANAR2_DOF], double out[4]);
 
 /* the regressor of g(q): out is 2 x 2, column-major.
    4 mul, 2 add, 0 neg, 2 multiply-add. */

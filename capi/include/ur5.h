@@ -42,7 +42,7 @@ int ur5_mass_matrix(const double q[UR5_DOF], const double lambda[UR5_NUM_PARAMS]
 
 /* C(q, qd) qd + friction(qd): out is 6 x 1.
    221 mul, 148 add, 0 neg, 127 multiply-add. */
-int ur5_coriolis(const double q[UR5_DOF], const double qd[UR5_DOF], const double lambda[UR5_NUM_PARAMS], double out[6]);
+int ur5_coriolis_and_friction(const double q[UR5_DOF], const double qd[UR5_DOF], const double lambda[UR5_NUM_PARAMS], double out[6]);
 
 /* the Christoffel Coriolis matrix C(q, qd): out is 6 x 6, column-major.
    606 mul, 386 add, 0 neg, 344 multiply-add. */
@@ -58,11 +58,11 @@ int ur5_friction(const double qd[UR5_DOF], const double lambda[UR5_NUM_PARAMS], 
 
 /* the regressor of D(q) u: out is 6 x 8, column-major.
    108 mul, 65 add, 0 neg, 62 multiply-add. */
-int ur5_regressor_mass(const double q[UR5_DOF], const double u[UR5_DOF], double out[48]);
+int ur5_regressor_mass_times(const double q[UR5_DOF], const double u[UR5_DOF], double out[48]);
 
 /* the regressor of C(q, qd) qd + friction: out is 6 x 8, column-major.
    163 mul, 98 add, 0 neg, 92 multiply-add. */
-int ur5_regressor_coriolis(const double q[UR5_DOF], const double qd[UR5_DOF], double out[48]);
+int ur5_regressor_coriolis_and_friction(const double q[UR5_DOF], const double qd[UR5_DOF], double out[48]);
 
 /* the regressor of g(q): out is 6 x 8, column-major.
    18 mul, 8 add, 1 neg, 6 multiply-add. */

@@ -270,7 +270,7 @@ macro_rules! c_controllers {
             };
             let mut config =
                 ::dynreg::SlotineLiConfig::new(1.0, 1.0, 1.0, ::dynreg::Vector::from(*lambda_hat0));
-            config.lambda = $crate::controllers::matrix(sliding_gain);
+            config.sliding_gain = $crate::controllers::matrix(sliding_gain);
             config.kd = $crate::controllers::matrix(kd);
             config.gamma = ::dynreg::Vector::from(*gamma);
             let law = ::dynreg::SlotineLi::new(<$model>::default(), config)

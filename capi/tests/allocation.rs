@@ -178,7 +178,7 @@ fn the_model_functions_allocate_nothing() {
             status::OK
         );
         assert_eq!(
-            planar2_coriolis(Some(&q), Some(&qd), Some(&lambda), Some(&mut v)),
+            planar2_coriolis_and_friction(Some(&q), Some(&qd), Some(&lambda), Some(&mut v)),
             status::OK
         );
         assert_eq!(

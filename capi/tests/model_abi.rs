@@ -182,11 +182,11 @@ macro_rules! every_function {
                 m.mass_matrix(&vq, &vl).data.0,
             );
             check3(
-                &n("coriolis"),
+                &n("coriolis_and_friction"),
                 $cor,
                 (q, qd, lambda),
                 n0,
-                col(m.coriolis(&vq, &vqd, &vl)),
+                col(m.coriolis_and_friction(&vq, &vqd, &vl)),
             );
             check3(
                 &n("coriolis_matrix"),
@@ -210,18 +210,18 @@ macro_rules! every_function {
                 col(m.friction(&vqd, &vl)),
             );
             check2(
-                &n("regressor_mass"),
+                &n("regressor_mass_times"),
                 $rm,
                 (q, u),
                 np0,
-                m.regressor_mass(&vq, &vu).data.0,
+                m.regressor_mass_times(&vq, &vu).data.0,
             );
             check2(
-                &n("regressor_coriolis"),
+                &n("regressor_coriolis_and_friction"),
                 $rc,
                 (q, qd),
                 np0,
-                m.regressor_coriolis(&vq, &vqd).data.0,
+                m.regressor_coriolis_and_friction(&vq, &vqd).data.0,
             );
             check1(
                 &n("regressor_gravity"),
@@ -335,8 +335,8 @@ fn matrices_are_column_major() {
 #[test]
 fn every_planar2_function_is_the_rust_api() {
     every_function!(planar2, Planar2, 2, 2, 2;
-        planar2_inverse_dynamics, planar2_mass_matrix, planar2_coriolis, planar2_coriolis_matrix,
-        planar2_gravity, planar2_friction, planar2_regressor_mass, planar2_regressor_coriolis,
+        planar2_inverse_dynamics, planar2_mass_matrix, planar2_coriolis_and_friction, planar2_coriolis_matrix,
+        planar2_gravity, planar2_friction, planar2_regressor_mass_times, planar2_regressor_coriolis_and_friction,
         planar2_regressor_gravity, planar2_regressor, planar2_known, planar2_regressor_slotine_li,
         planar2_known_slotine_li, planar2_inverse_dynamics_dq, planar2_inverse_dynamics_dqd,
         planar2_gravity_dq, planar2_tip_pose, planar2_tip_jacobian, planar2_tip_jacobian_dot_qd,
@@ -346,8 +346,8 @@ fn every_planar2_function_is_the_rust_api() {
 #[test]
 fn every_ur5_function_is_the_rust_api() {
     every_function!(ur5, Ur5, 6, 8, 8;
-        ur5_inverse_dynamics, ur5_mass_matrix, ur5_coriolis, ur5_coriolis_matrix, ur5_gravity,
-        ur5_friction, ur5_regressor_mass, ur5_regressor_coriolis, ur5_regressor_gravity,
+        ur5_inverse_dynamics, ur5_mass_matrix, ur5_coriolis_and_friction, ur5_coriolis_matrix, ur5_gravity,
+        ur5_friction, ur5_regressor_mass_times, ur5_regressor_coriolis_and_friction, ur5_regressor_gravity,
         ur5_regressor, ur5_known, ur5_regressor_slotine_li, ur5_known_slotine_li,
         ur5_inverse_dynamics_dq, ur5_inverse_dynamics_dqd, ur5_gravity_dq, ur5_tip_pose,
         ur5_tip_jacobian, ur5_tip_jacobian_dot_qd, ur5_lambda_from_symbols);

@@ -38,7 +38,7 @@ bool plant(const double *lambda, const double *tau, double *q, double *qd) {
     for (int s = 0; s < kSubsteps; ++s) {
         double d[4], h[2], g[2];
         if (planar2_mass_matrix(q, lambda, d) != DYNREG_OK ||
-            planar2_coriolis(q, qd, lambda, h) != DYNREG_OK ||
+            planar2_coriolis_and_friction(q, qd, lambda, h) != DYNREG_OK ||
             planar2_gravity(q, lambda, g) != DYNREG_OK) {
             return false;
         }

@@ -47,7 +47,7 @@ static int plant(const double lambda[PLANAR2_NUM_PARAMS], const double tau[PLANA
     for (int s = 0; s < SUBSTEPS; ++s) {
         double d[4], h[PLANAR2_DOF], g[PLANAR2_DOF];
         if (planar2_mass_matrix(q, lambda, d) != DYNREG_OK ||
-            planar2_coriolis(q, qd, lambda, h) != DYNREG_OK ||
+            planar2_coriolis_and_friction(q, qd, lambda, h) != DYNREG_OK ||
             planar2_gravity(q, lambda, g) != DYNREG_OK) {
             return 1;
         }

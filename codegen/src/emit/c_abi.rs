@@ -25,15 +25,15 @@ fn describe(id: FunctionId) -> (&'static str, Owner) {
             Owner::Manipulator,
         ),
         F::MassMatrix => ("D(q), the joint-space mass matrix", Owner::Manipulator),
-        F::Coriolis => ("C(q, qd) qd + friction(qd)", Owner::Manipulator),
+        F::CoriolisAndFriction => ("C(q, qd) qd + friction(qd)", Owner::Manipulator),
         F::CoriolisMatrix => (
             "the Christoffel Coriolis matrix C(q, qd)",
             Owner::Manipulator,
         ),
         F::Gravity => ("g(q), the gravity torque", Owner::Manipulator),
         F::Friction => ("viscous qd + Coulomb sign(qd)", Owner::Inherent),
-        F::RegressorMass => ("the regressor of D(q) u", Owner::Manipulator),
-        F::RegressorCoriolis => (
+        F::RegressorMassTimes => ("the regressor of D(q) u", Owner::Manipulator),
+        F::RegressorCoriolisAndFriction => (
             "the regressor of C(q, qd) qd + friction",
             Owner::Manipulator,
         ),
