@@ -17,6 +17,7 @@ use super::SymModel;
 use super::alg::{Alg, NodeAlg, PolyAlg};
 use super::functions::{Function, FunctionId};
 use super::rnea::{self, JointTerms, State};
+use super::{gravity, tree};
 use crate::expr::{Graph, Monomial, NodeId, OpCount, Poly, Var, opt};
 use crate::model::Model;
 use crate::spec::{Error, Spec};
@@ -124,20 +125,20 @@ struct Jacobians<S> {
 fn jacobians<A: Alg>(a: &mut A, m: &SymModel, gravity_by_gathering: bool) -> Jacobians<A::S> {
     let n = m.dofs.len();
     let tau_dq = columns(a, n, Along::Q, |t| {
-        let place = rnea::placements(t, m);
+        let place = tree::placements(t, m);
         let state = inputs(t, n, true, true);
         rnea::rnea(t, m, &place, &state, JointTerms::ALL)
     });
     // Only velocity terms depend on q̇: q̈, gravity and armature are left out of the recursion.
     let tau_dqd = columns(a, n, Along::Qd, |t| {
-        let place = rnea::placements(t, m);
+        let place = tree::placements(t, m);
         let state = inputs(t, n, true, false);
         rnea::rnea(t, m, &place, &state, JointTerms::FRICTION)
     });
     let gravity_dq = columns(a, n, Along::Q, |t| {
-        let place = rnea::placements(t, m);
+        let place = tree::placements(t, m);
         if gravity_by_gathering {
-            rnea::gravity_torques(t, m, &place)
+            gravity::gravity_torques(t, m, &place)
         } else {
             let state = State {
                 qd: None,

@@ -1,8 +1,10 @@
 //! Every generated function as DAG outputs.
 
 use super::SymModel;
-use super::alg::{Alg, DualAlg, NodeAlg, PolyAlg};
+use super::alg::{Alg, NodeAlg, PolyAlg};
+use super::christoffel::{christoffel, slotine_li};
 use super::rnea::{self, JointTerms, State};
+use super::{crba, gravity, kinematics, tree};
 use crate::expr::opt;
 use crate::expr::poly::monomial_value;
 use crate::expr::{Graph, Monomial, NodeId, OpCount, Poly, Var, monomial_name};
@@ -245,63 +247,6 @@ fn symmetric<T: Clone>(cols: &[Vec<T>]) -> Vec<Vec<T>> {
         .collect()
 }
 
-/// Christoffel-form C(q, q̇), column-major (`out[j][k]` = C(k, j)): column j is the ε part of
-/// the Coriolis recursion at velocity q̇ + ε·½eⱼ (see [`DualAlg`]).
-fn christoffel<A: Alg>(a: &mut A, m: &SymModel, qd: &[A::S]) -> Vec<Vec<A::S>> {
-    let n = m.dofs.len();
-    let mut d = DualAlg { inner: a };
-    let place = rnea::placements(&mut d, m);
-    (0..n)
-        .map(|j| {
-            let velocity: Vec<(A::S, A::S)> = (0..n)
-                .map(|i| {
-                    let seed = if i == j { 0.5 } else { 0.0 };
-                    (qd[i].clone(), d.inner.constant(seed))
-                })
-                .collect();
-            let state = State {
-                qd: Some(velocity),
-                qdd: None,
-                gravity: false,
-            };
-            rnea::rnea(&mut d, m, &place, &state, JointTerms::NONE)
-                .into_iter()
-                .map(|(_, tangent)| tangent)
-                .collect()
-        })
-        .collect()
-}
-
-/// D(q)·q̈r + C(q, q̇)·q̇r + g(q) (Christoffel C, no friction) in one recursion: the ε part at
-/// velocity q̇ + ε·½q̇r, acceleration ε·q̈r and gravity ε·g.
-fn slotine_li<A: Alg>(
-    a: &mut A,
-    m: &SymModel,
-    qd: &[A::S],
-    qd_r: &[A::S],
-    qdd_r: &[A::S],
-) -> Vec<A::S> {
-    let mut d = DualAlg { inner: a };
-    let place = rnea::placements(&mut d, m);
-    let half = d.inner.constant(0.5);
-    let zero = d.inner.zero();
-    let velocity = qd
-        .iter()
-        .zip(qd_r)
-        .map(|(v, r)| (v.clone(), d.inner.mul(&half, r)))
-        .collect();
-    let acceleration = qdd_r.iter().map(|r| (zero.clone(), r.clone())).collect();
-    let state = State {
-        qd: Some(velocity),
-        qdd: Some(acceleration),
-        gravity: true,
-    };
-    rnea::rnea(&mut d, m, &place, &state, JointTerms::ARMATURE)
-        .into_iter()
-        .map(|(_, tangent)| tangent)
-        .collect()
-}
-
 fn monomials(into: &mut BTreeSet<Monomial>, polys: &[Poly]) {
     for p in polys {
         for m in p.terms.keys() {
@@ -354,7 +299,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
     let qddr_p = poly_vars(&mut g, n, Var::QddR);
     let (tau_full, tau_mass, tau_cor, tau_grav, d_poly, friction_poly) = {
         let mut a = PolyAlg { g: &mut g };
-        let place = rnea::placements(&mut a, &sm);
+        let place = tree::placements(&mut a, &sm);
         let full = rnea::rnea(
             &mut a,
             &sm,
@@ -404,9 +349,9 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
                 JointTerms::NONE,
             )
         } else {
-            rnea::gravity_torques(&mut a, &sm, &place)
+            gravity::gravity_torques(&mut a, &sm, &place)
         };
-        let d = symmetric(&rnea::crba(&mut a, &sm, &place));
+        let d = symmetric(&crba::crba(&mut a, &sm, &place));
         let friction: Vec<Poly> = (0..n)
             .map(|i| {
                 let dof = &sm.dofs[i];
@@ -499,7 +444,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
             nominal: &nominal_symbols,
         };
         if direct {
-            let place = rnea::placements(&mut a, &sm);
+            let place = tree::placements(&mut a, &sm);
             let tau = rnea::rnea(
                 &mut a,
                 &sm,
@@ -512,7 +457,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
                 all,
             );
             push(&mut functions, FunctionId::InverseDynamics, n, 1, tau);
-            let cols = rnea::crba(&mut a, &sm, &place);
+            let cols = crba::crba(&mut a, &sm, &place);
             push(
                 &mut functions,
                 FunctionId::MassMatrix,
@@ -553,8 +498,8 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         };
         push(&mut functions, FunctionId::CoriolisMatrix, n, n, cm);
         let grav = if direct {
-            let place = rnea::placements(&mut a, &sm);
-            rnea::gravity_torques(&mut a, &sm, &place)
+            let place = tree::placements(&mut a, &sm);
+            gravity::gravity_torques(&mut a, &sm, &place)
         } else {
             tau_grav.iter().map(|p| a.contract(p)).collect()
         };
@@ -605,23 +550,23 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
             lambda: &empty,
             nominal: &nominal_symbols,
         };
-        let place = rnea::placements(&mut a, &sm);
-        let poses = rnea::world_poses(&mut a, &sm, &place);
-        let (r, o) = rnea::tip_pose(&mut a, &sm, &poses);
+        let place = tree::placements(&mut a, &sm);
+        let poses = kinematics::world_poses(&mut a, &sm, &place);
+        let (r, o) = kinematics::tip_pose(&mut a, &sm, &poses);
         let mut pose: Vec<NodeId> = (0..3)
             .flat_map(|c| (0..3).map(move |row| (row, c)))
             .map(|(row, c)| r[row][c])
             .collect();
         pose.extend(o);
         push(&mut functions, FunctionId::TipPose, 12, 1, pose);
-        let jac = rnea::tip_jacobian(&mut a, &sm, &poses, &o);
+        let jac = kinematics::tip_jacobian(&mut a, &sm, &poses, &o);
         let mut j_out = Vec::with_capacity(6 * n);
         for (lin, ang) in &jac {
             j_out.extend(lin.iter().copied());
             j_out.extend(ang.iter().copied());
         }
         push(&mut functions, FunctionId::TipJacobian, 6, n, j_out);
-        let (lin, ang) = rnea::tip_jacobian_dot_qd(&mut a, &sm, &place, &poses, qd_n.clone());
+        let (lin, ang) = kinematics::tip_jacobian_dot_qd(&mut a, &sm, &place, &poses, qd_n.clone());
         let mut jd: Vec<NodeId> = lin.to_vec();
         jd.extend(ang);
         push(&mut functions, FunctionId::TipJacobianDotQd, 6, 1, jd);
@@ -736,7 +681,7 @@ pub fn nominal_op_counts(model: &Model, spec: &Spec) -> Result<Vec<(FunctionId, 
         lambda: &empty,
         nominal: &nominal_symbols,
     };
-    let place = rnea::placements(&mut a, &sm);
+    let place = tree::placements(&mut a, &sm);
     let run = |a: &mut NodeAlg<'_>,
                qd: Option<Vec<NodeId>>,
                qdd: Option<Vec<NodeId>>,
@@ -745,9 +690,9 @@ pub fn nominal_op_counts(model: &Model, spec: &Spec) -> Result<Vec<(FunctionId, 
         rnea::rnea(a, &sm, &place, &State { qd, qdd, gravity }, terms)
     };
     let tau = run(&mut a, Some(qd.clone()), Some(u), true, JointTerms::ALL);
-    let mass = symmetric(&rnea::crba(&mut a, &sm, &place)).concat();
+    let mass = symmetric(&crba::crba(&mut a, &sm, &place)).concat();
     let coriolis = run(&mut a, Some(qd.clone()), None, false, JointTerms::FRICTION);
-    let gravity = rnea::gravity_torques(&mut a, &sm, &place);
+    let gravity = gravity::gravity_torques(&mut a, &sm, &place);
     let christoffel_matrix = christoffel(&mut a, &sm, &qd).concat();
     let mut count = |outputs: &[NodeId]| {
         let outputs = opt::optimize(&mut g, outputs);

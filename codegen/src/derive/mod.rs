@@ -3,9 +3,15 @@
 
 pub mod alg;
 pub mod base;
+pub mod christoffel;
+pub mod crba;
 pub mod derivatives;
 pub mod functions;
+pub mod gravity;
+pub mod kinematics;
 pub mod rnea;
+pub mod spatial;
+pub mod tree;
 
 pub use base::{APPROXIMATE_LIMIT, BaseParameters, Report, base_parameters, derive_model, reduce};
 pub use functions::{Derived, Function, FunctionId, Inputs, derive, nominal_op_counts};
@@ -18,9 +24,9 @@ use crate::model::{JointKind, Model};
 use crate::spec::{
     Angle, Error, InertialPoly, JointValues, LinkInertia, Spec, rpy_matrix, rpy_poly,
 };
+use spatial::IDENTITY;
 
 pub type M3 = [[f64; 3]; 3];
-const IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 /// A frame rigidly attached to a moving body (or to the base when `body` is `None`).
 #[derive(Clone, Debug)]
