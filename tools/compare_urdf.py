@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Compare `dynreg eval` with Pinocchio on any fixed-base URDF.
+"""Compare `dynreg eval` with Pinocchio on any fixed-base URDF, mimic joints included.
 
 Usage (from the repo root, after `cargo build --release -p dynreg-codegen`):
     python3 tools/compare_urdf.py ROBOT.urdf [ROBOT.urdf ...]
@@ -8,6 +8,11 @@ For each file: draws 5 random states, evaluates M, c, g, tau, Y and the pose and
 every link with both tools (joints matched by name), and prints the worst relative difference.
 Exits non-zero when any file differs by more than 1e-9 (relative to the largest entry) or when
 dynreg rejects a file Pinocchio accepts, printing dynreg's message.
+
+A URDF with mimic joints is loaded with `mimic=True` (its mimic chains flattened first, which
+Pinocchio 4.1 needs); states are drawn over the degrees of freedom, and Y is compared with
+Gᵀ·Y_bodies of the same URDF with every joint independent (Pinocchio 4.1 has no regressor for
+mimic models).
 """
 
 import json
@@ -22,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from pinocchio_fixtures import sample, to_pin_q, urdf_tree  # noqa: E402
+from pinocchio_fixtures import coupling, flattened, sample, to_pin_q, urdf_tree  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DYNREG = Path(os.environ.get("DYNREG", ROOT / "target" / "release" / "dynreg"))
@@ -36,13 +41,27 @@ def rel(a, b):
 
 
 def compare(path):
-    joints, links = urdf_tree(path)
-    model = pin.buildModelFromUrdf(str(path))
-    data = model.createData()
-    n = len(joints)
+    bodies, links = urdf_tree(path)
+    dof_names, coup = coupling(bodies)
+    joints = [j for j in bodies if j["mimic"] is None]
+    mimic = len(joints) < len(bodies)
+    if mimic:
+        flat = flattened(path, bodies, coup, dof_names)
+        model = pin.buildModelFromUrdf(flat, mimic=True)
+        Path(flat).unlink()
+    else:
+        model = pin.buildModelFromUrdf(str(path))
+    full = pin.buildModelFromUrdf(str(path))
+    data, fdata = model.createData(), full.createData()
+    n, nb = len(joints), len(bodies)
     jids = [model.getJointId(j["name"]) for j in joints]
     perm = [model.idx_vs[jid] for jid in jids]
-    cols = [10 * (jid - 1) + k for jid in jids for k in range(10)]
+    fjids = [full.getJointId(j["name"]) for j in bodies]
+    fperm = [full.idx_vs[jid] for jid in fjids]
+    cols = [10 * (jid - 1) + k for jid in fjids for k in range(10)]
+    G = np.zeros((nb, n))
+    for b, (k, a, _) in enumerate(coup):
+        G[b, k] = a
     rng = np.random.default_rng(zlib.crc32(str(path).encode()))
     states = [sample(rng, joints) for _ in range(5)]
     worst = {}
@@ -65,7 +84,11 @@ def compare(path):
             c = pin.rnea(model, data, qp, vp, np.zeros(n))[perm] - g
             M = pin.crba(model, data, qp)
             M = (np.triu(M) + np.triu(M, 1).T)[np.ix_(perm, perm)]
-            Y = pin.computeJointTorqueRegressor(model, data, qp, vp, ap)[perm][:, cols]
+            qb = np.array([a_ * q[k] + b_ for (k, a_, b_) in coup])
+            qf = to_pin_q(full, bodies, fjids, qb)
+            vf, af = np.zeros(nb), np.zeros(nb)
+            vf[fperm], af[fperm] = G @ v, G @ a
+            Y = G.T @ pin.computeJointTorqueRegressor(full, fdata, qf, vf, af)[fperm][:, cols]
             pin.computeJointJacobians(model, data, qp)
             pin.updateFramePlacements(model, data)
             J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, perm]

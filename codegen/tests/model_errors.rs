@@ -531,21 +531,181 @@ fn singular_mass_matrix() {
 }
 
 #[test]
-fn mimic_rejected() {
+fn mimic_joint_follows_its_leader() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/urdf/mimic.urdf");
-    let Err(e) = load_urdf(&path) else {
-        panic!("mimic accepted");
-    };
-    let text = e.to_string();
-    for needle in [
-        "mimic.urdf",
-        "joint `finger_b`",
-        "field `mimic`",
-        "not supported",
-        "remove",
-    ] {
-        assert!(text.contains(needle), "missing {needle:?} in {text}");
+    let model = load_urdf(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        model.dofs.len(),
+        1,
+        "the mimic joint is no degree of freedom"
+    );
+    assert_eq!(model.bodies.len(), 2, "but it moves a body");
+    let follower = &model.joints[model.bodies[1]];
+    assert_eq!(follower.name, "finger_b");
+    assert_eq!(follower.dof, None);
+    let c = model.coupling[1];
+    assert_eq!((c.dof, c.multiplier, c.offset), (0, 1.0, 0.0));
+}
+
+/// A robot with one independent joint `lead` and mimic joints given as (name, parent link,
+/// `<mimic>` element); every joint's child link is named after it.
+fn mimic_robot(mimics: &[(&str, &str, &str)]) -> String {
+    let mut xml = format!(
+        "<robot name=\"r\"><link name=\"base\"/>{}{}",
+        revolute("lead", "base", "lead_link", ""),
+        link("lead_link")
+    );
+    for (name, parent, mimic) in mimics {
+        xml += &revolute(name, parent, &format!("{name}_link"), mimic);
+        xml += &link(&format!("{name}_link"));
     }
+    xml + "</robot>"
+}
+
+#[test]
+fn mimic_chains_compose() {
+    let model = expect_ok(&mimic_robot(&[
+        // Declared before its own leader: order in the file does not matter.
+        (
+            "c",
+            "b_link",
+            r#"<mimic joint="b" multiplier="3" offset="0.5"/>"#,
+        ),
+        (
+            "b",
+            "lead_link",
+            r#"<mimic joint="lead" multiplier="-2" offset="0.25"/>"#,
+        ),
+    ]));
+    assert_eq!(model.dofs.len(), 1);
+    let by_name = |n: &str| {
+        let j = model.joints.iter().position(|j| j.name == n).unwrap();
+        model.coupling[model.joints[j].body.unwrap()]
+    };
+    // q_b = −2·q + 0.25; q_c = 3·q_b + 0.5 = −6·q + 1.25.
+    let b = by_name("b");
+    assert_eq!((b.dof, b.multiplier, b.offset), (0, -2.0, 0.25));
+    let c = by_name("c");
+    assert_eq!((c.dof, c.multiplier, c.offset), (0, -6.0, 1.25));
+}
+
+#[test]
+fn mimic_errors_name_the_joint_and_field() {
+    expect_error(
+        &mimic_robot(&[("f", "lead_link", r#"<mimic joint="nobody"/>"#)]),
+        "unknown.urdf",
+        &[
+            "joint `f`",
+            "field `mimic`",
+            "attribute `joint`",
+            "`nobody`",
+        ],
+    );
+    expect_error(
+        &mimic_robot(&[("f", "lead_link", r#"<mimic joint="lead" multiplier="0"/>"#)]),
+        "zero.urdf",
+        &[
+            "joint `f`",
+            "field `mimic`",
+            "attribute `multiplier`",
+            "zero",
+        ],
+    );
+    expect_error(
+        &mimic_robot(&[("f", "lead_link", r#"<mimic joint="lead" multiplier="x"/>"#)]),
+        "text.urdf",
+        &["mimic", "multiplier"],
+    );
+    expect_error(
+        &mimic_robot(&[("f", "lead_link", r#"<mimic joint="f"/>"#)]),
+        "self.urdf",
+        &["joint `f`", "field `mimic`", "cycle", "`f` → `f`"],
+    );
+    expect_error(
+        &mimic_robot(&[
+            ("f", "lead_link", r#"<mimic joint="g"/>"#),
+            ("g", "f_link", r#"<mimic joint="h"/>"#),
+            ("h", "g_link", r#"<mimic joint="f"/>"#),
+        ]),
+        "cycle.urdf",
+        &["field `mimic`", "cycle", "`f`", "`g`", "`h`"],
+    );
+    // A fixed leader: the joint to follow does not move.
+    let fixed_leader = format!(
+        "<robot name=\"r\"><link name=\"base\"/><joint name=\"weld\" type=\"fixed\">\
+         <parent link=\"base\"/><child link=\"w\"/></joint>{}{}{}</robot>",
+        link("w"),
+        revolute("f", "w", "f_link", r#"<mimic joint="weld"/>"#),
+        link("f_link")
+    );
+    expect_error(
+        &fixed_leader,
+        "fixed_leader.urdf",
+        &["joint `f`", "field `mimic`", "`weld` is a fixed joint"],
+    );
+}
+
+#[test]
+fn mimic_warnings() {
+    // On a fixed joint a <mimic> moves nothing and is ignored; on a mimic joint <dynamics> is.
+    let xml = format!(
+        "<robot name=\"r\"><link name=\"base\"/>{}{}<joint name=\"weld\" type=\"fixed\">\
+         <parent link=\"a\"/><child link=\"w\"/><mimic joint=\"lead\"/></joint>{}{}{}</robot>",
+        revolute("lead", "base", "a", ""),
+        link("a"),
+        link("w"),
+        revolute(
+            "f",
+            "a",
+            "f_link",
+            r#"<mimic joint="lead"/><dynamics damping="0.1"/>"#
+        ),
+        link("f_link")
+    );
+    let model = expect_ok(&xml);
+    let text: Vec<&str> = model.warnings.iter().map(|w| w.message.as_str()).collect();
+    assert!(
+        text.iter().any(|w| w.contains("joint `weld`")
+            && w.contains("field `mimic`")
+            && w.contains("ignored")),
+        "{text:?}"
+    );
+    assert!(
+        text.iter().any(|w| w.contains("joint `f`")
+            && w.contains("field `dynamics`")
+            && w.contains("`lead`")),
+        "{text:?}"
+    );
+    assert_eq!(model.dofs.len(), 1);
+}
+
+#[test]
+fn mimic_group_moving_mass_is_not_singular() {
+    // The leader's own link is massless, but its mimic joint moves mass: D is 1×1 and positive.
+    let xml = format!(
+        "<robot name=\"r\"><link name=\"base\"/>{}<link name=\"a\"/>{}{}</robot>",
+        revolute("lead", "base", "a", ""),
+        revolute(
+            "f",
+            "base",
+            "f_link",
+            r#"<mimic joint="lead" multiplier="-1"/>"#
+        ),
+        link("f_link")
+    );
+    expect_ok(&xml);
+    // Neither moves anything: singular.
+    let xml = format!(
+        "<robot name=\"r\"><link name=\"base\"/>{}<link name=\"a\"/>{}<link name=\"b\"/>\
+         </robot>",
+        revolute("lead", "base", "a", ""),
+        revolute("f", "base", "b", r#"<mimic joint="lead"/>"#),
+    );
+    expect_error(
+        &xml,
+        "singular.urdf",
+        &["joint `lead`", "field `child`", "singular"],
+    );
 }
 
 #[test]

@@ -1,5 +1,6 @@
-//! The numeric dynamics against Pinocchio: every tests/fixtures/*.json (written by
-//! tools/pinocchio_fixtures.py) is loaded with the URDF it names and compared point by point.
+//! The numeric dynamics against Pinocchio: every tests/fixtures/*.json and
+//! tests/fixtures/mimic/*.json (URDFs with mimic joints that have no generated model), written by
+//! tools/pinocchio_fixtures.py, is loaded with the URDF it names and compared point by point.
 
 use dynreg_codegen::model::load_urdf;
 use dynreg_codegen::numeric::Robot;
@@ -12,9 +13,13 @@ const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures")
 const TOL: f64 = 1e-9;
 
 fn fixture_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = std::fs::read_dir(FIXTURES)
-        .unwrap_or_else(|e| panic!("cannot read {FIXTURES}: {e}"))
-        .map(|entry| entry.expect("directory entry").path())
+    let mut files: Vec<PathBuf> = [FIXTURES.to_string(), format!("{FIXTURES}/mimic")]
+        .iter()
+        .flat_map(|folder| {
+            std::fs::read_dir(folder)
+                .unwrap_or_else(|e| panic!("cannot read {folder}: {e}"))
+                .map(|entry| entry.expect("directory entry").path())
+        })
         .filter(|p| p.extension().is_some_and(|e| e == "json"))
         .collect();
     files.sort();

@@ -74,7 +74,9 @@ pub fn run(args: Args) -> Result<ExitCode, String> {
     let text = crate::read::read_to_string_capped(&args.points, MAX_POINTS_BYTES, "points file")
         .map_err(|e| format!("{shown}: {e}"))?;
     let points = parse_points(&text, robot.dof()).map_err(|e| format!("{shown}: {e}"))?;
-    let numbers = points.len().saturating_mul(output_numbers(n));
+    let numbers = points
+        .len()
+        .saturating_mul(output_numbers(n, robot.body_count()));
     if numbers > MAX_EVAL_OUTPUT_NUMBERS {
         return Err(format!(
             "{shown}: {} points of {n} joints would print {numbers} numbers, beyond the limit of \
@@ -90,9 +92,9 @@ pub fn run(args: Args) -> Result<ExitCode, String> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// The numbers printed per point: M (n²), Y (10n²), J (6n), c, g, τ (n each), the pose (12).
-fn output_numbers(n: usize) -> usize {
-    11 * n * n + 9 * n + 12
+/// Numbers printed per point: M (n²), Y (n × 10 per body), c, g, τ and J (9n), the pose (12).
+fn output_numbers(n: usize, bodies: usize) -> usize {
+    n * n + 10 * n * bodies + 9 * n + 12
 }
 
 /// The last link of the first chain: from the root, follow each link's first child joint.

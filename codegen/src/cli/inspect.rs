@@ -256,7 +256,14 @@ fn write_report(model: &Model, out: &mut String) -> std::fmt::Result {
         match joint {
             None => writeln!(out, "{indent}{} (root)", printable(&link.name))?,
             Some(j) => {
-                let dof = j.dof.map_or(String::new(), |d| format!(", dof {d}"));
+                let dof = match (j.dof, j.mimic) {
+                    (Some(d), _) => format!(", dof {d}"),
+                    (None, Some(m)) => format!(
+                        ", mimics {}",
+                        printable(model.joints.get(m.joint).map_or("?", |l| l.name.as_str()))
+                    ),
+                    (None, None) => String::new(),
+                };
                 writeln!(
                     out,
                     "{indent}{} --[{} {}{dof}]",
@@ -290,13 +297,43 @@ fn write_report(model: &Model, out: &mut String) -> std::fmt::Result {
         )?;
     }
 
+    if model.bodies.len() > model.dofs.len() {
+        writeln!(
+            out,
+            "\nmimic coupling ({} bodies on {} DoF; q_joint = multiplier·q_dof + offset):",
+            model.bodies.len(),
+            model.dofs.len()
+        )?;
+        for (b, c) in model.coupling.iter().enumerate() {
+            let joint = model.bodies.get(b).and_then(|&j| model.joints.get(j));
+            let Some(joint) = joint.filter(|j| j.mimic.is_some()) else {
+                continue;
+            };
+            let leader = model
+                .dofs
+                .get(c.dof)
+                .and_then(|&j| model.joints.get(j))
+                .map_or("?", |j| j.name.as_str());
+            let sign = if c.offset < 0.0 { '-' } else { '+' };
+            writeln!(
+                out,
+                "  {:<20} = {} · {} (dof {}) {sign} {}",
+                printable(&joint.name),
+                c.multiplier,
+                printable(leader),
+                c.dof,
+                c.offset.abs()
+            )?;
+        }
+    }
+
     writeln!(
         out,
         "\nbodies (fixed joints merged; inertia about the body origin, in the body frame):"
     )?;
     let params = model.body_params();
     for (dof, p) in params.iter().enumerate() {
-        let joint = model.dofs.get(dof).and_then(|&j| model.joints.get(j));
+        let joint = model.bodies.get(dof).and_then(|&j| model.joints.get(j));
         let joint_name = printable(joint.map_or("?", |j| j.name.as_str()));
         let frame = printable(
             joint

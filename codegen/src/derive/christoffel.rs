@@ -9,7 +9,7 @@ use super::tree;
 /// Christoffel-form C(q, q̇), column-major (`out[j][k]` = C(k, j)): column j is the ε part of
 /// the Coriolis recursion at velocity q̇ + ε·½eⱼ (see [`DualAlg`]).
 pub fn christoffel<A: Alg>(a: &mut A, m: &SymModel, qd: &[A::S]) -> Vec<Vec<A::S>> {
-    let n = m.dofs.len();
+    let n = m.n();
     let mut d = DualAlg { inner: a };
     let place = tree::placements(&mut d, m);
     (0..n)

@@ -3,6 +3,7 @@
 
 use super::SymModel;
 use super::alg::Alg;
+use super::coupling;
 use super::spatial::{Pair, Pose, R3, V3, cross, dot, mat_mul, mat_vec, numeric_v, scale, vadd};
 use super::tree::Placement;
 
@@ -136,5 +137,5 @@ pub fn crba<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>]) -> Vec<V
         }
         cols[j] = column;
     }
-    cols
+    coupling::project_upper(a, m, cols)
 }

@@ -123,7 +123,7 @@ struct Jacobians<S> {
 }
 
 fn jacobians<A: Alg>(a: &mut A, m: &SymModel, gravity_by_gathering: bool) -> Jacobians<A::S> {
-    let n = m.dofs.len();
+    let n = m.n();
     let tau_dq = columns(a, n, Along::Q, |t| {
         let place = tree::placements(t, m);
         let state = inputs(t, n, true, true);
@@ -164,7 +164,7 @@ pub fn functions(
     nominal: &[f64],
     direct: bool,
 ) -> Vec<Function> {
-    let n = m.dofs.len();
+    let n = m.n();
     let jac: Jacobians<NodeId> = if direct {
         let mut a = NodeAlg { g, lambda, nominal };
         jacobians(&mut a, m, true)

@@ -280,7 +280,7 @@ fn known(g: &mut Graph, polys: &[Poly]) -> Vec<NodeId> {
 pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
     let mut g = Graph::new();
     let sm = SymModel::new(model, spec, &mut g)?;
-    let n = sm.dofs.len();
+    let n = sm.n();
     if n == 0 {
         return Err(Error::new(format!(
             "{}: the model has no moving joint",
@@ -354,7 +354,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         let d = symmetric(&crba::crba(&mut a, &sm, &place));
         let friction: Vec<Poly> = (0..n)
             .map(|i| {
-                let dof = &sm.dofs[i];
+                let dof = &sm.dofs[sm.coordinates[i]];
                 let idx = u16::try_from(i).unwrap_or(u16::MAX);
                 let qd = a.var(Var::Qd(idx));
                 let sg = a.var(Var::SignQd(idx));
@@ -599,7 +599,11 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
 
     Ok(Derived {
         graph: g,
-        joint_names: sm.dofs.iter().map(|d| d.name.clone()).collect(),
+        joint_names: sm
+            .coordinates
+            .iter()
+            .map(|&b| sm.dofs[b].name.clone())
+            .collect(),
         symbol_names,
         symbol_nominal: nominal_symbols,
         lambda,
@@ -671,7 +675,7 @@ impl Derived {
 pub fn nominal_op_counts(model: &Model, spec: &Spec) -> Result<Vec<(FunctionId, OpCount)>, Error> {
     let mut g = Graph::new();
     let sm = SymModel::new(model, spec, &mut g)?;
-    let n = sm.dofs.len();
+    let n = sm.n();
     let nominal_symbols = spec.nominal_symbols();
     let empty = BTreeMap::new();
     let qd = vars(&mut g, n, Var::Qd);

@@ -3,6 +3,7 @@
 
 use super::SymModel;
 use super::alg::Alg;
+use super::coupling;
 use super::spatial::{V3, cross, dot, mat_t_vec, mat_vec, numeric_v, scale, vadd};
 use super::tree::Placement;
 
@@ -42,7 +43,7 @@ pub fn gravity_torques<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>
             has_child[p] = true;
         }
     }
-    (0..n)
+    let per_body = (0..n)
         .map(|i| {
             let dof = &m.dofs[i];
             let z = numeric_v(a, dof.axis);
@@ -62,5 +63,6 @@ pub fn gravity_torques<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>
                 dot(a, &z, &torque)
             }
         })
-        .collect()
+        .collect();
+    coupling::project(a, m, per_body)
 }

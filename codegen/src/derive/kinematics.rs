@@ -3,6 +3,7 @@
 
 use super::SymModel;
 use super::alg::Alg;
+use super::coupling;
 use super::rnea::{State, forward};
 use super::spatial::{Pair, Pose, V3, cross, mat_mul, mat_vec, numeric, numeric_v, vadd};
 use super::tree::Placement;
@@ -52,7 +53,8 @@ pub fn chain(m: &SymModel, body: Option<usize>) -> Vec<usize> {
     out
 }
 
-/// Geometric Jacobian of the tip origin: per dof, (linear, angular) columns in the base frame.
+/// Geometric Jacobian of the tip origin: per degree of freedom, (linear, angular) columns in the
+/// base frame (the bodies' columns through the mimic coupling, J_bodies·G).
 pub fn tip_jacobian<A: Alg>(
     a: &mut A,
     m: &SymModel,
@@ -60,7 +62,7 @@ pub fn tip_jacobian<A: Alg>(
     tip_origin: &V3<A::S>,
 ) -> Vec<Pair<A::S>> {
     let on_chain = chain(m, m.tip.body);
-    (0..m.dofs.len())
+    let per_body: Vec<Pair<A::S>> = (0..m.dofs.len())
         .map(|j| {
             let zero = [a.zero(), a.zero(), a.zero()];
             if !on_chain.contains(&j) {
@@ -76,6 +78,18 @@ pub fn tip_jacobian<A: Alg>(
                 (cross(a, &z, &r), z)
             }
         })
+        .collect();
+    let stacked: Vec<[A::S; 6]> = per_body
+        .into_iter()
+        .map(|(l, w)| {
+            let [l0, l1, l2] = l;
+            let [w0, w1, w2] = w;
+            [l0, l1, l2, w0, w1, w2]
+        })
+        .collect();
+    coupling::project_columns(a, m, stacked)
+        .into_iter()
+        .map(|[l0, l1, l2, w0, w1, w2]| ([l0, l1, l2], [w0, w1, w2]))
         .collect()
 }
 

@@ -4,6 +4,7 @@
 pub mod alg;
 pub mod base;
 pub mod christoffel;
+pub mod coupling;
 pub mod crba;
 pub mod derivatives;
 pub mod functions;
@@ -20,7 +21,7 @@ pub use functions::{Derived, Function, FunctionId, Inputs, derive, nominal_op_co
 mod tests;
 
 use crate::expr::{Graph, NumPoly, Poly};
-use crate::model::{JointKind, Model};
+use crate::model::{Coupling, JointKind, Model};
 use crate::spec::{
     Angle, Error, InertialPoly, JointValues, LinkInertia, Spec, rpy_matrix, rpy_poly,
 };
@@ -38,7 +39,8 @@ pub struct Frame {
     pub p: [Poly; 3],
 }
 
-/// One degree of freedom and the fixed transform from its parent body to its joint frame.
+/// One moving joint (a degree of freedom or a mimic joint) and the fixed transform from its
+/// parent body to its joint frame.
 #[derive(Clone, Debug)]
 pub struct Dof {
     pub name: String,
@@ -55,12 +57,18 @@ pub struct Dof {
     pub viscous: Poly,
     pub coulomb: Poly,
     pub armature: Poly,
+    /// This joint's position in terms of the degrees of freedom (identity for a degree of
+    /// freedom; a mimic joint has no friction or armature of its own).
+    pub coupling: Coupling,
 }
 
 /// The robot as the recursions see it: every value a polynomial in the symbols.
 #[derive(Clone, Debug)]
 pub struct SymModel {
+    /// Every moving joint, one per body, in depth-first order (mimic joints included).
     pub dofs: Vec<Dof>,
+    /// The body index of each degree of freedom's own joint: the inputs q, q̇, τ are in this order.
+    pub coordinates: Vec<usize>,
     /// Standard parameters [m, m·c, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] of each body about its frame.
     pub bodies: Vec<[Poly; 10]>,
     pub tip: Frame,
@@ -282,7 +290,38 @@ fn has_symbol(p: &[Poly; 3]) -> bool {
     p.iter().any(|x| x.terms.keys().any(|m| !m.is_empty()))
 }
 
+/// The generated code reads a revolute mimic joint's sin and cos from its leader's (see
+/// `coupling::sin_cos`): that needs a revolute leader and a multiplier of ±1.
+fn check_mimic(
+    model: &Model,
+    joint: &crate::model::Joint,
+    mimic: &crate::model::Mimic,
+    coupling: &Coupling,
+    prismatic: bool,
+) -> Result<(), Error> {
+    if prismatic {
+        return Ok(());
+    }
+    let leader = model.joints[model.dofs[coupling.dof]].kind;
+    if leader == JointKind::Prismatic || coupling.multiplier.abs() != 1.0 {
+        let leader_name = &model.joints[mimic.joint].name;
+        return Err(Error::new(format!(
+            "{}: joint {:?}: field `mimic`: a revolute mimic joint needs a revolute leader and \
+             a multiplier of 1 or -1 in generated code (sin(a·q) is no polynomial in sin q and \
+             cos q otherwise); it mimics {leader_name:?} with multiplier {} (composed along the \
+             chain); `dynreg eval` evaluates it",
+            model.source, joint.name, coupling.multiplier
+        )));
+    }
+    Ok(())
+}
+
 impl SymModel {
+    /// Number of degrees of freedom n (the length of q, q̇, τ).
+    pub fn n(&self) -> usize {
+        self.coordinates.len()
+    }
+
     /// Builds the symbolic model; fails when the tree and the spec disagree.
     pub fn new(model: &Model, spec: &Spec, g: &mut Graph) -> Result<SymModel, Error> {
         let n_links = model.links.len();
@@ -293,7 +332,7 @@ impl SymModel {
             r: IDENTITY,
             p: zero3(),
         });
-        let mut dofs: Vec<Option<Dof>> = vec![None; model.dofs.len()];
+        let mut dofs: Vec<Option<Dof>> = vec![None; model.bodies.len()];
         // Joints are in depth-first order, so a parent's frame is known before its children.
         for (ji, joint) in model.joints.iter().enumerate() {
             let values = &spec.joints[ji];
@@ -305,7 +344,7 @@ impl SymModel {
             })?;
             let (r, p) = origin_frame(g, &values.xyz, values.rpy);
             let at_joint = compose(g, &parent, &r, &p);
-            match joint.dof {
+            match joint.body {
                 None if values.rpy_sin_cos.iter().any(Option::is_some) => {
                     return Err(Error::new(format!(
                         "{}: fixed joint {:?}: its origin angles must be numeric",
@@ -327,17 +366,34 @@ impl SymModel {
                     };
                     let r_poly = symbolic_rotation(g, &prefix, values);
                     let axis = joint.axis;
+                    let coupling = model.coupling.get(d).copied().unwrap_or(Coupling {
+                        dof: d,
+                        multiplier: 1.0,
+                        offset: 0.0,
+                    });
+                    let prismatic = joint.kind == JointKind::Prismatic;
+                    if let Some(m) = joint.mimic {
+                        check_mimic(model, joint, &m, &coupling, prismatic)?;
+                    }
+                    let own = |p: &NumPoly, g: &mut Graph| {
+                        if joint.mimic.is_some() {
+                            Poly::zero()
+                        } else {
+                            num(g, p)
+                        }
+                    };
                     dofs[d] = Some(Dof {
                         name: joint.name.clone(),
-                        prismatic: joint.kind == JointKind::Prismatic,
+                        prismatic,
                         axis,
                         parent: relative.body,
                         r: relative.r,
                         r_poly,
                         p: relative.p,
-                        viscous: num(g, &values.viscous),
-                        coulomb: num(g, &values.coulomb),
-                        armature: num(g, &values.armature),
+                        viscous: own(&values.viscous, g),
+                        coulomb: own(&values.coulomb, g),
+                        armature: own(&values.armature, g),
+                        coupling,
                     });
                     frames[joint.child] = Some(Frame {
                         body: Some(d),
@@ -361,7 +417,16 @@ impl SymModel {
             .collect::<Result<_, _>>()?;
         let dofs: Vec<Dof> = dofs
             .into_iter()
-            .map(|d| d.ok_or_else(|| Error::new("a degree of freedom has no joint")))
+            .map(|d| d.ok_or_else(|| Error::new("a moving body has no joint")))
+            .collect::<Result<_, _>>()?;
+        let coordinates: Vec<usize> = model
+            .dofs
+            .iter()
+            .map(|&j| {
+                model.joints[j]
+                    .body
+                    .ok_or_else(|| Error::new("a degree of freedom has no body"))
+            })
             .collect::<Result<_, _>>()?;
         // Only the joint placements enter the recursions as kinematics; symbols elsewhere (body
         // inertia, the tip) keep the dynamics linear in the entries of λ.
@@ -399,6 +464,7 @@ impl SymModel {
         }
         Ok(SymModel {
             dofs,
+            coordinates,
             bodies,
             tip,
             gravity: spec.gravity,

@@ -5,6 +5,7 @@
 
 use super::SymModel;
 use super::alg::Alg;
+use super::coupling;
 use super::spatial::{R3, V3, cross, dof_u16, dot, mat_t_vec, mat_vec, numeric_v, scale, vadd};
 use super::tree::Placement;
 use crate::expr::Var;
@@ -59,8 +60,8 @@ pub fn forward<A: Alg>(
         };
         let pl = &place[i];
         let axis = numeric_v(a, dof.axis);
-        let qd = state.qd.as_ref().map(|v| v[i].clone());
-        let qdd = state.qdd.as_ref().map(|v| v[i].clone());
+        let qd = state.qd.as_ref().map(|v| coupling::body_rate(a, m, i, v));
+        let qdd = state.qdd.as_ref().map(|v| coupling::body_rate(a, m, i, v));
         let axis_qd = qd.as_ref().map(|x| scale(a, x, &axis));
         let axis_qdd = qdd.as_ref().map(|x| scale(a, x, &axis));
 
@@ -128,7 +129,8 @@ impl JointTerms {
     };
 }
 
-/// Inverse dynamics τ for the given state, by the recursive Newton–Euler algorithm.
+/// Inverse dynamics τ for the given state, by the recursive Newton–Euler algorithm: rates and
+/// accelerations per degree of freedom in, τ per degree of freedom out (Gᵀ of the bodies').
 pub fn rnea<A: Alg>(
     a: &mut A,
     m: &SymModel,
@@ -185,8 +187,10 @@ pub fn rnea<A: Alg>(
         } else {
             dot(a, &axis, &torque[i])
         };
-        let d = dof_u16(i);
-        if terms.friction {
+        // A mimic joint has no friction or armature of its own (see `Dof::coupling`).
+        let own = m.coordinates[dof.coupling.dof] == i;
+        let d = dof_u16(dof.coupling.dof);
+        if terms.friction && own {
             if state.qd.is_some() {
                 let b = a.lift(&dof.viscous);
                 let qd = a.var(Var::Qd(d));
@@ -199,10 +203,11 @@ pub fn rnea<A: Alg>(
             t = a.add(&t, &c);
         }
         if terms.armature
+            && own
             && let Some(qdd) = &state.qdd
         {
             let ja = a.lift(&dof.armature);
-            let r = a.mul(&ja, &qdd[i]);
+            let r = a.mul(&ja, &qdd[dof.coupling.dof]);
             t = a.add(&t, &r);
         }
         tau[i] = t;
@@ -220,5 +225,5 @@ pub fn rnea<A: Alg>(
             torque[parent] = vadd(a, &torque[parent], &n_up);
         }
     }
-    tau
+    coupling::project(a, m, tau)
 }

@@ -3,10 +3,8 @@
 
 use super::SymModel;
 use super::alg::Alg;
-use super::spatial::{
-    IDENTITY, Pose, R3, V3, dof_u16, mat_mul, mat_vec, numeric, numeric_v, scale, vadd,
-};
-use crate::expr::Var;
+use super::coupling;
+use super::spatial::{IDENTITY, Pose, R3, V3, mat_mul, mat_vec, numeric, numeric_v, scale, vadd};
 
 /// Pose of each body in its parent: rotation R (body axes in parent coordinates) and origin p.
 pub struct Placement<S> {
@@ -32,7 +30,7 @@ pub fn placements<A: Alg>(a: &mut A, m: &SymModel) -> Vec<Placement<A::S>> {
             let p_fixed: V3<A::S> = std::array::from_fn(|k| a.lift(&dof.p[k]));
             let u = dof.axis;
             if dof.prismatic {
-                let q = a.var(Var::Q(dof_u16(i)));
+                let q = coupling::position(a, m, i);
                 let axis = numeric_v(a, u);
                 let along = mat_vec(a, &fixed, &axis);
                 let shift = scale(a, &q, &along);
@@ -46,8 +44,7 @@ pub fn placements<A: Alg>(a: &mut A, m: &SymModel) -> Vec<Placement<A::S>> {
                     motion: (identity, local_shift),
                 }
             } else {
-                let s = a.var(Var::Sin(dof_u16(i)));
-                let c = a.var(Var::Cos(dof_u16(i)));
+                let (s, c) = coupling::sin_cos(a, m, i);
                 // Rodrigues expanded as u·uᵀ + c·(1 − u·uᵀ) + s·[u]×, so that an axis along x, y or
                 // z folds to exact zeros and ones instead of c + (1 − c).
                 let rot: R3<A::S> = std::array::from_fn(|r| {

@@ -112,10 +112,10 @@ impl StandardParams {
 }
 
 impl Model {
-    /// Index into `links` of the link whose frame is the frame of moving body `dof` (the child of
-    /// the moving joint).
-    pub fn body_link(&self, dof: usize) -> usize {
-        self.joints[self.dofs[dof]].child
+    /// Index into `links` of the link whose frame is the frame of moving body `body` (the child
+    /// of the moving joint).
+    pub fn body_link(&self, body: usize) -> usize {
+        self.joints[self.bodies[body]].child
     }
 
     /// Pose of every link's frame in the frame of the body it is rigidly part of (or in the root
@@ -139,7 +139,7 @@ impl Model {
     /// Standard parameters of each moving body about its frame origin, in its frame: every link
     /// rigidly attached to it (fixed children) merged by the parallel-axis theorem.
     pub fn body_params(&self) -> Vec<StandardParams> {
-        let mut bodies = vec![StandardParams::default(); self.dofs.len()];
+        let mut bodies = vec![StandardParams::default(); self.bodies.len()];
         let poses = self.link_poses_in_body();
         for (index, link) in self.links.iter().enumerate() {
             if let (Some(body), Some(inertial)) = (link.body, link.inertial.as_ref()) {

@@ -33,17 +33,23 @@
 //! - The base is fixed: `links[0]` is the root. Joint order is depth-first over the tree,
 //!   siblings in file order (the order their joints appear in the file; Pinocchio sorts siblings
 //!   by name instead, so compare with it by joint name). `links` and `joints` are both in that
-//!   depth-first order; `dofs` lists the moving joints in it.
+//!   depth-first order; `bodies` lists the moving joints in it, `dofs` those that are no mimic.
 //! - Fixed joints merge their child into the parent's body ([`Link::body`]); see
 //!   [`Model::body_params`] for the standard parameters after merging.
 //!
+//! # Mimic joints
+//!
+//! A moving joint with `<mimic joint multiplier offset>` follows its leader: q_f = a·q_l + b
+//! (multiplier a, default 1; offset b, default 0). It moves a body ([`Model::bodies`]) but is no
+//! degree of freedom ([`Model::dofs`]); [`Model::coupling`] states each body's coordinate as
+//! a·q[dof] + b, with chains (a mimic of a mimic) composed down to an independent joint. The
+//! dynamics project through the coupling: with G = ∂q_bodies/∂q, τ = Gᵀτ_bodies and
+//! D = Gᵀ·D_bodies·G. A `<mimic>` on a fixed joint is ignored (with a warning), as other tools
+//! do. An unknown leader, a fixed leader, a zero or non-finite multiplier and a cycle of mimics
+//! are errors naming the joint and the field.
+//!
 //! # Not supported (rejected with an error naming the joint)
 //!
-//! - Mimic joints (`<mimic>`): a mimic couples two joint coordinates, so the moving joints would no
-//!   longer be independent degrees of freedom and every derivation (D, C, g, regressors) would
-//!   need the coupling's chain rule. Rather than silently treating the mimic joint as independent
-//!   (wrong dynamics) or as fixed (wrong kinematics), the file is rejected: remove the `<mimic>`
-//!   or replace the coupled pair by a single joint.
 //! - Floating, planar and spherical joints, and unknown joint types.
 //!
 //! # Hostile input
@@ -127,8 +133,8 @@ pub struct Link {
     pub parent_joint: Option<usize>,
     /// Indices into `Model::joints` of the joints whose parent this link is, in file order.
     pub child_joints: Vec<usize>,
-    /// The degree of freedom whose moving body this link is rigidly part of; `None` when the link
-    /// is fixed to the base.
+    /// The moving body (index into [`Model::bodies`]) this link is rigidly part of; `None` when
+    /// the link is fixed to the base.
     pub body: Option<usize>,
 }
 
@@ -153,8 +159,44 @@ pub struct Joint {
     pub damping: f64,
     /// `<dynamics friction>`: Coulomb friction (0 when absent).
     pub friction: f64,
-    /// Index of the degree of freedom for a moving joint; `None` for fixed joints.
+    /// Index into [`Model::dofs`] of an independent moving joint; `None` for fixed joints and
+    /// mimic joints.
     pub dof: Option<usize>,
+    /// Index into [`Model::bodies`] of a moving joint (mimic joints included); `None` for fixed
+    /// joints.
+    pub body: Option<usize>,
+    /// `<mimic>` of a moving joint, as written; `None` for independent and fixed joints.
+    pub mimic: Option<Mimic>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+/// A joint's `<mimic>`: its position is `multiplier`·q_leader + `offset`.
+pub struct Mimic {
+    /// Index into `Model::joints` of the leader (itself possibly a mimic joint).
+    pub joint: usize,
+    /// a (1 when absent); never 0.
+    pub multiplier: f64,
+    /// b (0 when absent).
+    pub offset: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+/// How one moving body's joint position follows the degrees of freedom:
+/// q_body = `multiplier`·q[`dof`] + `offset` (1, 0 for an independent joint).
+pub struct Coupling {
+    /// Index into [`Model::dofs`] of the independent joint at the end of the mimic chain.
+    pub dof: usize,
+    /// The product of the multipliers along the chain.
+    pub multiplier: f64,
+    /// The offset composed along the chain.
+    pub offset: f64,
+}
+
+impl Coupling {
+    /// Whether the body's joint is the degree of freedom itself.
+    pub fn is_identity(&self) -> bool {
+        self.multiplier == 1.0 && self.offset == 0.0
+    }
 }
 
 /// A warning about suspicious but legal input.
@@ -175,8 +217,14 @@ pub struct Model {
     pub links: Vec<Link>,
     /// Every joint, fixed ones included; depth-first order (siblings in file order).
     pub joints: Vec<Joint>,
-    /// `dofs[i]` is the index into `joints` of the i-th moving joint.
+    /// `dofs[i]` is the index into `joints` of the i-th independent moving joint (degree of
+    /// freedom): the joint order of every joint vector (q, q̇, τ).
     pub dofs: Vec<usize>,
+    /// `bodies[b]` is the index into `joints` of the b-th moving joint, mimic joints included;
+    /// body b is its child link with the links fixed to it. Equal to `dofs` without mimics.
+    pub bodies: Vec<usize>,
+    /// `coupling[b]`: body b's joint position in terms of the degrees of freedom.
+    pub coupling: Vec<Coupling>,
     /// Legal but suspicious input found while reading and validating.
     pub warnings: Vec<Warning>,
 }

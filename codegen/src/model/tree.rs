@@ -4,8 +4,11 @@
 //! Everything here is iterative (no recursion) and linear in the number of links and joints
 //! (name lookups through hash maps), so a 10,000-link chain costs no stack and little time.
 
+use super::validate::MAX_MAGNITUDE;
 use super::validate::{field_error, item_error, short};
-use super::{Inertial, Joint, JointKind, Limit, Link, Model, ModelError, Origin};
+use super::{
+    Coupling, Inertial, Joint, JointKind, Limit, Link, Mimic, Model, ModelError, Origin, Warning,
+};
 use std::collections::HashMap;
 
 /// A link as read from the file, before the tree is built.
@@ -27,6 +30,15 @@ pub(crate) struct RawJoint {
     pub limit: Option<Limit>,
     pub damping: f64,
     pub friction: f64,
+    pub mimic: Option<RawMimic>,
+}
+
+/// A `<mimic>` as read: the leader's name, multiplier and offset (defaults filled in).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct RawMimic {
+    pub joint: String,
+    pub multiplier: f64,
+    pub offset: f64,
 }
 
 /// A robot as read from the file: links and joints in file order.
@@ -236,7 +248,8 @@ pub(crate) fn build(raw: RawRobot, source: &str) -> Result<Model, ModelError> {
     let mut raw_joints: Vec<Option<RawJoint>> = raw.joints.into_iter().map(Some).collect();
 
     let mut joints: Vec<Joint> = Vec::with_capacity(joint_order.len());
-    let mut dofs = Vec::new();
+    let mut raw_mimics: Vec<Option<RawMimic>> = Vec::with_capacity(joint_order.len());
+    let mut bodies = Vec::new();
     for &old in &joint_order {
         let (Some(rj), Some(&(p, c))) = (
             raw_joints.get_mut(old).and_then(Option::take),
@@ -244,10 +257,11 @@ pub(crate) fn build(raw: RawRobot, source: &str) -> Result<Model, ModelError> {
         ) else {
             continue;
         };
-        let dof = rj.kind.is_moving().then(|| {
-            dofs.push(joints.len());
-            dofs.len() - 1
+        let body = rj.kind.is_moving().then(|| {
+            bodies.push(joints.len());
+            bodies.len() - 1
         });
+        raw_mimics.push(rj.mimic);
         joints.push(Joint {
             name: rj.name,
             kind: rj.kind,
@@ -258,9 +272,21 @@ pub(crate) fn build(raw: RawRobot, source: &str) -> Result<Model, ModelError> {
             limit: rj.limit,
             damping: rj.damping,
             friction: rj.friction,
-            dof,
+            dof: None,
+            body,
+            mimic: None,
         });
     }
+    let mut warnings = Vec::new();
+    resolve_mimics(&mut joints, raw_mimics, source, &mut warnings)?;
+    let mut dofs = Vec::new();
+    for (j, joint) in joints.iter_mut().enumerate() {
+        if joint.kind.is_moving() && joint.mimic.is_none() {
+            joint.dof = Some(dofs.len());
+            dofs.push(j);
+        }
+    }
+    let coupling = couplings(&joints, &bodies, source)?;
 
     let mut links: Vec<Link> = Vec::with_capacity(link_order.len());
     for &old in &link_order {
@@ -283,8 +309,8 @@ pub(crate) fn build(raw: RawRobot, source: &str) -> Result<Model, ModelError> {
         // Pre-order: the parent link is already placed, so its body is known.
         let body = parent_joint.and_then(|j| {
             let joint = joints.get(j)?;
-            match joint.dof {
-                Some(d) => Some(d),
+            match joint.body {
+                Some(b) => Some(b),
                 None => links.get(joint.parent).and_then(|l| l.body),
             }
         });
@@ -303,8 +329,171 @@ pub(crate) fn build(raw: RawRobot, source: &str) -> Result<Model, ModelError> {
         links,
         joints,
         dofs,
-        warnings: Vec::new(),
+        bodies,
+        coupling,
+        warnings,
     })
+}
+
+/// Resolves each `<mimic>` to its leader's index: the leader must exist and move, and the
+/// multiplier must be finite, non-zero and bounded (a zero one would make the joint fixed). A
+/// mimic on a fixed joint moves nothing and is dropped with a warning.
+fn resolve_mimics(
+    joints: &mut [Joint],
+    raw: Vec<Option<RawMimic>>,
+    source: &str,
+    warnings: &mut Vec<Warning>,
+) -> Result<(), ModelError> {
+    let by_name: HashMap<String, usize> = joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| (j.name.clone(), i))
+        .collect();
+    for (j, mimic) in raw.into_iter().enumerate() {
+        let Some(m) = mimic else { continue };
+        let name = joints[j].name.clone();
+        let bad = |message: String| field_error(source, "joint", &name, "mimic", &message);
+        if !joints[j].kind.is_moving() {
+            warnings.push(Warning {
+                message: format!(
+                    "joint `{}`: field `mimic`: ignored, a fixed joint does not move",
+                    short(&name)
+                ),
+            });
+            continue;
+        }
+        let Some(&leader) = by_name.get(&m.joint) else {
+            return Err(bad(format!(
+                "attribute `joint`: no joint is named `{}`",
+                short(&m.joint)
+            )));
+        };
+        if !joints[leader].kind.is_moving() {
+            return Err(bad(format!(
+                "attribute `joint`: `{}` is a fixed joint; a mimic joint follows a moving one",
+                short(&m.joint)
+            )));
+        }
+        if m.multiplier == 0.0 || !m.multiplier.is_finite() || m.multiplier.abs() > MAX_MAGNITUDE {
+            return Err(bad(format!(
+                "attribute `multiplier`: {} is not allowed (a non-zero number of magnitude at \
+                 most {MAX_MAGNITUDE:e}; a zero multiplier would make the joint fixed)",
+                m.multiplier
+            )));
+        }
+        if !m.offset.is_finite() || m.offset.abs() > MAX_MAGNITUDE {
+            return Err(bad(format!(
+                "attribute `offset`: {} is not a finite number of magnitude at most \
+                 {MAX_MAGNITUDE:e}",
+                m.offset
+            )));
+        }
+        if joints[j].damping != 0.0 || joints[j].friction != 0.0 {
+            warnings.push(Warning {
+                message: format!(
+                    "joint `{}`: field `dynamics`: ignored on a mimic joint (friction acts on \
+                     the degree of freedom `{}`; declare it there)",
+                    short(&name),
+                    short(&m.joint)
+                ),
+            });
+        }
+        joints[j].mimic = Some(Mimic {
+            joint: leader,
+            multiplier: m.multiplier,
+            offset: m.offset,
+        });
+    }
+    Ok(())
+}
+
+/// Each body's position in terms of the degrees of freedom: the mimic chain from its joint is
+/// followed to an independent joint, composing q = a·q_leader + b along the way. Every joint is
+/// resolved once (memoized), so long chains cost linear time; a chain that comes back to a joint
+/// on it is a cycle, reported with its joints.
+fn couplings(
+    joints: &[Joint],
+    bodies: &[usize],
+    source: &str,
+) -> Result<Vec<Coupling>, ModelError> {
+    let mut resolved: Vec<Option<Coupling>> = vec![None; joints.len()];
+    let mut on_path = vec![false; joints.len()];
+    for &start in bodies {
+        let mut path = Vec::new();
+        let mut current = start;
+        let mut tail = loop {
+            if let Some(c) = resolved[current] {
+                break c;
+            }
+            let Some(m) = joints[current].mimic else {
+                let dof = joints[current].dof.unwrap_or(0);
+                break Coupling {
+                    dof,
+                    multiplier: 1.0,
+                    offset: 0.0,
+                };
+            };
+            if on_path[current] {
+                let from = path.iter().position(|&j| j == current).unwrap_or(0);
+                let names: Vec<String> = path[from..]
+                    .iter()
+                    .chain(std::iter::once(&current))
+                    .map(|&j: &usize| format!("`{}`", short(&joints[j].name)))
+                    .collect();
+                return Err(field_error(
+                    source,
+                    "joint",
+                    &joints[current].name,
+                    "mimic",
+                    &format!(
+                        "the mimic joints form a cycle ({}), so no joint of it is a degree of \
+                         freedom",
+                        names.join(" → ")
+                    ),
+                ));
+            }
+            on_path[current] = true;
+            path.push(current);
+            current = m.joint;
+        };
+        if joints[current].mimic.is_none() {
+            resolved[current] = Some(tail);
+        }
+        // Unwind: q_j = a·q_leader + b with q_leader = tail.
+        for &j in path.iter().rev() {
+            let Some(m) = joints[j].mimic else { continue };
+            tail = Coupling {
+                dof: tail.dof,
+                multiplier: m.multiplier * tail.multiplier,
+                offset: m.multiplier * tail.offset + m.offset,
+            };
+            if tail.multiplier.abs() > MAX_MAGNITUDE || tail.offset.abs() > MAX_MAGNITUDE {
+                return Err(field_error(
+                    source,
+                    "joint",
+                    &joints[j].name,
+                    "mimic",
+                    &format!(
+                        "the mimic chain composes to multiplier {:e}, offset {:e}, beyond \
+                         {MAX_MAGNITUDE:e}",
+                        tail.multiplier, tail.offset
+                    ),
+                ));
+            }
+            resolved[j] = Some(tail);
+            on_path[j] = false;
+        }
+    }
+    Ok(bodies
+        .iter()
+        .map(|&j| {
+            resolved[j].unwrap_or(Coupling {
+                dof: 0,
+                multiplier: 1.0,
+                offset: 0.0,
+            })
+        })
+        .collect())
 }
 
 /// Names of the links on the cycle reached by walking parents up from `start` (bounded walk).

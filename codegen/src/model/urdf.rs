@@ -16,7 +16,7 @@
 //! joints), so the i-th `<link>` of the scan is the i-th link urdf-rs returns. Should the counts
 //! ever disagree, an all-zero inertial is read as absent and an all-zero limit as absent.
 
-use super::tree::{RawJoint, RawLink, RawRobot};
+use super::tree::{RawJoint, RawLink, RawMimic, RawRobot};
 use super::validate::{field_error, item_error, plain_error, short};
 use super::{Inertial, JointKind, Limit, ModelError, Origin};
 
@@ -150,19 +150,11 @@ fn convert(robot: urdf_rs::Robot, scan: &Scan, source: &str) -> Result<RawRobot,
                 return Err(unsupported(&joint.name, "spherical", source));
             }
         };
-        if let Some(mimic) = &joint.mimic {
-            return Err(field_error(
-                source,
-                "joint",
-                &joint.name,
-                "mimic",
-                &format!(
-                    "mimic couplings are not supported (this joint mimics `{}`): remove the \
-                     <mimic> element, or replace the pair by a single joint",
-                    short(&mimic.joint)
-                ),
-            ));
-        }
+        let mimic = joint.mimic.as_ref().map(|m| RawMimic {
+            joint: m.joint.clone(),
+            multiplier: m.multiplier.unwrap_or(1.0),
+            offset: m.offset.unwrap_or(0.0),
+        });
         let limit = Limit {
             lower: joint.limit.lower,
             upper: joint.limit.upper,
@@ -188,6 +180,7 @@ fn convert(robot: urdf_rs::Robot, scan: &Scan, source: &str) -> Result<RawRobot,
             limit: has_limit.then_some(limit),
             damping,
             friction,
+            mimic,
         });
     }
 
@@ -413,7 +406,7 @@ const SINGLE_CHILDREN: [&str; 12] = [
 ];
 
 /// The numeric attributes of each element the dynamics read, with how many numbers each holds.
-const NUMERIC_ATTRIBUTES: [(&str, &[(&str, usize)]); 8] = [
+const NUMERIC_ATTRIBUTES: [(&str, &[(&str, usize)]); 9] = [
     ("origin", &[("xyz", 3), ("rpy", 3)]),
     ("axis", &[("xyz", 3)]),
     ("mass", &[("value", 1)]),
@@ -433,6 +426,7 @@ const NUMERIC_ATTRIBUTES: [(&str, &[(&str, usize)]); 8] = [
         &[("lower", 1), ("upper", 1), ("effort", 1), ("velocity", 1)],
     ),
     ("dynamics", &[("damping", 1), ("friction", 1)]),
+    ("mimic", &[("multiplier", 1), ("offset", 1)]),
     ("calibration", &[("rising", 1), ("falling", 1)]),
     (
         "safety_controller",

@@ -42,8 +42,13 @@
 //!
 //! Structure (checked while the tree is built, see `tree.rs`): duplicate link or joint names,
 //! empty names, unknown `parent` or `child` links, a link that is the child of two joints,
-//! several roots (all named), cycles (the links on it named): **errors**. Mimic joints and
-//! floating, planar, spherical or unknown joint types are rejected while reading (`urdf.rs`).
+//! several roots (all named), cycles (the links on it named), a `<mimic>` naming an unknown or
+//! fixed joint, a zero multiplier, a cycle of mimics: **errors**; a `<mimic>` on a fixed joint:
+//! **warning** (ignored). Floating, planar, spherical or unknown joint types are rejected while
+//! reading (`urdf.rs`).
+//!
+//! With mimic joints, the singular-D error applies to a degree of freedom: it is raised when
+//! every body the degree of freedom moves (its own and its mimic joints') moves nothing.
 //!
 //! Everything is linear in the size of the model and iterative (no recursion).
 
@@ -374,7 +379,7 @@ fn check_mass_distribution(model: &Model, warnings: &mut Vec<Warning>) -> Result
     }
 
     // Whether each body has any mass or inertia of its own (merged links included).
-    let mut body_massive = vec![false; model.dofs.len()];
+    let mut body_massive = vec![false; model.bodies.len()];
     for link in &model.links {
         if let (Some(body), Some(i)) = (link.body, &link.inertial) {
             let any = [i.mass, i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz]
@@ -386,7 +391,36 @@ fn check_mass_distribution(model: &Model, warnings: &mut Vec<Warning>) -> Result
         }
     }
 
-    for &j in &model.dofs {
+    // Whether each body's subtree moves nothing under its joint (its row and column of the
+    // bodies' mass matrix vanish). A degree of freedom is singular only when every body it moves
+    // (its own and its mimic joints') is.
+    let moves_nothing: Vec<bool> = model
+        .bodies
+        .iter()
+        .map(|&j| {
+            let (Some(joint), Some(sub)) = (
+                model.joints.get(j),
+                model.joints.get(j).and_then(|jt| subtree.get(jt.child)),
+            ) else {
+                return false;
+            };
+            let k = nalgebra::Vector3::from(joint.axis);
+            let about_axis = (k.transpose() * sub.inertia * k).x;
+            let trace = sub.inertia.trace().abs();
+            let rotational = matches!(joint.kind, JointKind::Revolute | JointKind::Continuous);
+            sub.mass == 0.0 && (!rotational || about_axis <= 1e-9 * trace)
+        })
+        .collect();
+    let mut dof_moves_something = vec![false; model.dofs.len()];
+    for (b, coupling) in model.coupling.iter().enumerate() {
+        if !moves_nothing.get(b).copied().unwrap_or(true)
+            && let Some(slot) = dof_moves_something.get_mut(coupling.dof)
+        {
+            *slot = true;
+        }
+    }
+
+    for (b, &j) in model.bodies.iter().enumerate() {
         let Some(joint) = model.joints.get(j) else {
             continue;
         };
@@ -394,52 +428,61 @@ fn check_mass_distribution(model: &Model, warnings: &mut Vec<Warning>) -> Result
             continue;
         };
         let name = &joint.name;
-        if sub.mass == 0.0 {
-            let k = nalgebra::Vector3::from(joint.axis);
-            let about_axis = (k.transpose() * sub.inertia * k).x;
-            let trace = sub.inertia.trace().abs();
-            let rotational = matches!(joint.kind, JointKind::Revolute | JointKind::Continuous);
-            if !rotational || about_axis <= 1e-9 * trace {
-                let what = if rotational {
-                    "no mass and no rotational inertia about the joint axis"
-                } else {
-                    "no mass"
-                };
-                return Err(field_error(
-                    &model.source,
-                    "joint",
-                    name,
-                    "child",
-                    &format!(
-                        "the {} joint moves {what} (every link from `{}` outwards is \
-                         massless): the mass matrix would be singular; give a link below it an \
-                         <inertial>, or make the joint fixed",
-                        kind_name(joint.kind),
-                        model
-                            .links
-                            .get(joint.child)
-                            .map_or("?", |l| l.name.as_str())
+        let child_name = model
+            .links
+            .get(joint.child)
+            .map_or("?", |l| l.name.as_str());
+        let rotational = matches!(joint.kind, JointKind::Revolute | JointKind::Continuous);
+        if moves_nothing.get(b).copied().unwrap_or(false) {
+            let what = if rotational {
+                "no mass and no rotational inertia about the joint axis"
+            } else {
+                "no mass"
+            };
+            let coupled = model
+                .coupling
+                .get(b)
+                .and_then(|c| dof_moves_something.get(c.dof))
+                .copied()
+                .unwrap_or(false);
+            if coupled {
+                // Its degree of freedom moves mass through another body of the same mimic group.
+                warnings.push(Warning {
+                    message: format!(
+                        "joint `{name}`: field `child`: the {} joint moves {what} (every link \
+                         from `{child_name}` outwards is massless); its mimic group moves mass \
+                         elsewhere",
+                        kind_name(joint.kind)
                     ),
-                ));
+                });
+                continue;
             }
+            return Err(field_error(
+                &model.source,
+                "joint",
+                name,
+                "child",
+                &format!(
+                    "the {} joint moves {what} (every link from `{child_name}` outwards is \
+                     massless): the mass matrix would be singular; give a link below it an \
+                     <inertial>, or make the joint fixed",
+                    kind_name(joint.kind),
+                ),
+            ));
+        }
+        if sub.mass == 0.0 {
             warnings.push(Warning {
                 message: format!(
                     "joint `{name}`: field `child`: the joint moves no mass, only rotational \
                      inertia (every link outwards is massless)"
                 ),
             });
-        } else if let Some(dof) = joint.dof
-            && !body_massive.get(dof).copied().unwrap_or(true)
-        {
+        } else if !body_massive.get(b).copied().unwrap_or(true) {
             warnings.push(Warning {
                 message: format!(
-                    "joint `{name}`: field `child`: its body (link `{}`) is massless but carries \
-                     mass further out; the mass matrix is singular wherever the next joint's \
-                     axis lines up with this one",
-                    model
-                        .links
-                        .get(joint.child)
-                        .map_or("?", |l| l.name.as_str())
+                    "joint `{name}`: field `child`: its body (link `{child_name}`) is massless \
+                     but carries mass further out; the mass matrix is singular wherever the \
+                     next joint's axis lines up with this one"
                 ),
             });
         }

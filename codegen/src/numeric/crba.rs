@@ -10,7 +10,7 @@ use nalgebra::DMatrix;
 /// The n×n symmetric mass matrix M(q) of the rigid bodies (no armature): q of length n,
 /// `params` one per body.
 pub fn crba(tree: &Tree, params: &[StandardParams], q: &[f64]) -> DMatrix<f64> {
-    let n = tree.dof();
+    let n = tree.body_count();
     let poses: Vec<_> = (0..n).map(|i| tree.joints[i].pose(q[i])).collect();
     // Composite inertia of the subtree rooted at each body, in that body's frame.
     let mut composite = params.to_vec();

@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, Isometry3, Vector3, Vector6};
 
 /// World pose of every body frame at configuration `q` (length n).
 pub fn body_poses(tree: &Tree, q: &[f64]) -> Vec<Isometry3<f64>> {
-    let mut poses: Vec<Isometry3<f64>> = Vec::with_capacity(tree.dof());
+    let mut poses: Vec<Isometry3<f64>> = Vec::with_capacity(tree.body_count());
     for (i, joint) in tree.joints.iter().enumerate() {
         let local = joint.pose(q[i]);
         let pose = match joint.parent {
@@ -35,7 +35,7 @@ pub fn link_pose(tree: &Tree, bodies: &[Isometry3<f64>], link: usize) -> Isometr
 pub fn link_jacobian(tree: &Tree, q: &[f64], link: usize) -> DMatrix<f64> {
     let bodies = body_poses(tree, q);
     let p = link_pose(tree, &bodies, link).translation.vector;
-    let mut jac = DMatrix::zeros(6, tree.dof());
+    let mut jac = DMatrix::zeros(6, tree.body_count());
     let mut current = tree.links[link].body;
     while let Some(b) = current {
         let joint = &tree.joints[b];
@@ -80,7 +80,7 @@ fn point_motion(m: &BodyMotion, d: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>
 /// with the world at rest (no gravity).
 pub fn body_motions(tree: &Tree, q: &[f64], v: &[f64], a: &[f64]) -> Vec<BodyMotion> {
     let poses = body_poses(tree, q);
-    let mut out: Vec<BodyMotion> = Vec::with_capacity(tree.dof());
+    let mut out: Vec<BodyMotion> = Vec::with_capacity(tree.body_count());
     for (i, joint) in tree.joints.iter().enumerate() {
         let parent = joint.parent.map(|p| out[p]).unwrap_or_default();
         let axis = poses[i].rotation * joint.axis;

@@ -10,9 +10,13 @@
 //! - [`regressor`]: the standard-parameter regressor Y, τ = Y·params.
 //!
 //! Frames and orders: the world frame is the root link's frame. Joint vectors (q, q̇, q̈, τ) have
-//! length n = [`Robot::dof`] in the model's joint order (`Model::dofs`). Body i is the child link
-//! of joint i with its fixed children merged; its ten standard parameters are
-//! [m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] about its frame origin, in its frame.
+//! length n = [`Robot::dof`] in the model's joint order (`Model::dofs`). Body b is the child link
+//! of moving joint b (`Model::bodies`, mimic joints included) with its fixed children merged; its
+//! ten standard parameters are [m, m·cx, m·cy, m·cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] about its
+//! frame origin, in its frame. The modules below work on one joint value per body; [`Robot`]
+//! maps the degrees of freedom onto the bodies through the mimic coupling
+//! q_b = a_b·q[dof_b] + c_b (so q̇_b = G·q̇ with constant G) and projects back: τ = Gᵀτ_bodies,
+//! M = Gᵀ·M_bodies·G, Y = Gᵀ·Y_bodies, J = J_bodies·G. Without mimic joints G is the identity.
 //! Revolute and continuous joints rotate their child by q about the axis, prismatic joints
 //! translate it by q along the axis: child frame = parent frame · origin · motion(q).
 //!
@@ -26,7 +30,7 @@ pub mod rnea;
 pub mod spatial;
 pub mod tree;
 
-use crate::model::{Model, StandardParams};
+use crate::model::{Coupling, Model, StandardParams};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 use tree::Tree;
 
@@ -99,6 +103,8 @@ pub struct Robot {
     gravity: Vector3<f64>,
     params: Vec<StandardParams>,
     extras: Vec<JointExtras>,
+    /// Each body's joint position in terms of the degrees of freedom.
+    coupling: Vec<Coupling>,
 }
 
 fn check_finite(what: &str, values: &[f64]) -> Result<(), NumericError> {
@@ -117,7 +123,12 @@ impl Robot {
     pub fn new(model: &Model, gravity: [f64; 3]) -> Result<Robot, NumericError> {
         check_finite("gravity", &gravity)?;
         let tree = Tree::new(model)?;
-        let n = tree.dof();
+        let n = model.dofs.len();
+        if model.coupling.len() != tree.body_count() || model.coupling.iter().any(|c| c.dof >= n) {
+            return Err(NumericError::InvalidModel(
+                "the mimic coupling does not match the bodies".to_string(),
+            ));
+        }
         Ok(Robot {
             tree,
             joint_names: model
@@ -129,12 +140,14 @@ impl Robot {
             gravity: Vector3::from(gravity),
             params: model.body_params(),
             extras: vec![JointExtras::default(); n],
+            coupling: model.coupling.clone(),
         })
     }
 
-    /// The same robot with body parameters `params` (length 10n, body by body in joint order).
+    /// The same robot with body parameters `params` (length 10·[`Robot::body_count`], body by
+    /// body in body order).
     pub fn with_params(&self, params: &[f64]) -> Result<Robot, NumericError> {
-        let n = self.dof();
+        let n = self.body_count();
         if params.len() != 10 * n {
             return Err(NumericError::InvalidValue(format!(
                 "expected {} parameters (10 per body, {n} bodies), got {}",
@@ -183,9 +196,54 @@ impl Robot {
         Ok(out)
     }
 
-    /// Number of moving joints n.
+    /// Number of degrees of freedom n (moving joints that are no mimic).
     pub fn dof(&self) -> usize {
-        self.tree.dof()
+        self.extras.len()
+    }
+
+    /// Number of moving bodies (n plus the mimic joints).
+    pub fn body_count(&self) -> usize {
+        self.tree.body_count()
+    }
+
+    /// Each body's joint position in terms of the degrees of freedom.
+    pub fn coupling(&self) -> &[Coupling] {
+        &self.coupling
+    }
+
+    /// The bodies' joint positions q_b = a_b·q[dof_b] + c_b.
+    pub fn body_positions(&self, q: &[f64]) -> Vec<f64> {
+        self.coupling
+            .iter()
+            .map(|c| c.multiplier * q[c.dof] + c.offset)
+            .collect()
+    }
+
+    /// The bodies' joint rates (or accelerations) G·v: a_b·v[dof_b].
+    pub fn body_rates(&self, v: &[f64]) -> Vec<f64> {
+        self.coupling
+            .iter()
+            .map(|c| c.multiplier * v[c.dof])
+            .collect()
+    }
+
+    /// Gᵀ·x for one value per body: what the degrees of freedom feel of the bodies' joint
+    /// torques.
+    fn project(&self, x: &DVector<f64>) -> DVector<f64> {
+        let mut out = DVector::zeros(self.dof());
+        for (b, c) in self.coupling.iter().enumerate() {
+            out[c.dof] += c.multiplier * x[b];
+        }
+        out
+    }
+
+    /// G as a matrix: body rows, degree-of-freedom columns.
+    fn coupling_matrix(&self) -> DMatrix<f64> {
+        let mut g = DMatrix::zeros(self.body_count(), self.dof());
+        for (b, c) in self.coupling.iter().enumerate() {
+            g[(b, c.dof)] = c.multiplier;
+        }
+        g
     }
 
     /// Moving joint names in joint order (length n).
@@ -214,10 +272,10 @@ impl Robot {
         &self.params
     }
 
-    /// Body parameters as one vector of length 10n, body by body in joint order.
+    /// Body parameters as one vector of length 10·[`Robot::body_count`], body by body.
     pub fn params(&self) -> DVector<f64> {
         DVector::from_iterator(
-            10 * self.dof(),
+            10 * self.body_count(),
             self.params.iter().flat_map(|p| p.to_array()),
         )
     }
@@ -243,7 +301,13 @@ impl Robot {
         self.check_len("q", q);
         self.check_len("v", v);
         self.check_len("a", a);
-        let mut tau = rnea::rnea(&self.tree, &self.params, q, v, a, &self.gravity);
+        let (qb, vb, ab) = (
+            self.body_positions(q),
+            self.body_rates(v),
+            self.body_rates(a),
+        );
+        let tau_bodies = rnea::rnea(&self.tree, &self.params, &qb, &vb, &ab, &self.gravity);
+        let mut tau = self.project(&tau_bodies);
         for (i, e) in self.extras.iter().enumerate() {
             tau[i] += e.armature * a[i] + e.friction(v[i]);
         }
@@ -253,7 +317,9 @@ impl Robot {
     /// The n×n mass matrix M(q) by CRBA, armature added to the diagonal.
     pub fn mass_matrix(&self, q: &[f64]) -> DMatrix<f64> {
         self.check_len("q", q);
-        let mut m = crba::crba(&self.tree, &self.params, q);
+        let g = self.coupling_matrix();
+        let m_bodies = crba::crba(&self.tree, &self.params, &self.body_positions(q));
+        let mut m = g.transpose() * m_bodies * &g;
         for (i, e) in self.extras.iter().enumerate() {
             m[(i, i)] += e.armature;
         }
@@ -263,8 +329,16 @@ impl Robot {
     /// The gravity torque g(q), length n: τ at rest.
     pub fn gravity_torque(&self, q: &[f64]) -> DVector<f64> {
         self.check_len("q", q);
-        let zero = vec![0.0; self.dof()];
-        rnea::rnea(&self.tree, &self.params, q, &zero, &zero, &self.gravity)
+        let zero = vec![0.0; self.body_count()];
+        let qb = self.body_positions(q);
+        self.project(&rnea::rnea(
+            &self.tree,
+            &self.params,
+            &qb,
+            &zero,
+            &zero,
+            &self.gravity,
+        ))
     }
 
     /// c(q, q̇), length n: Coriolis and centrifugal torques without gravity, plus joint friction
@@ -272,21 +346,29 @@ impl Robot {
     pub fn coriolis_and_friction(&self, q: &[f64], v: &[f64]) -> DVector<f64> {
         self.check_len("q", q);
         self.check_len("v", v);
-        let zero = vec![0.0; self.dof()];
-        let mut c = rnea::rnea(&self.tree, &self.params, q, v, &zero, &Vector3::zeros());
+        let zero = vec![0.0; self.body_count()];
+        let (qb, vb) = (self.body_positions(q), self.body_rates(v));
+        let c_bodies = rnea::rnea(&self.tree, &self.params, &qb, &vb, &zero, &Vector3::zeros());
+        let mut c = self.project(&c_bodies);
         for (i, e) in self.extras.iter().enumerate() {
             c[i] += e.friction(v[i]);
         }
         c
     }
 
-    /// Y(q, q̇, q̈), n×10n, with τ_rigid = Y·params ([`Robot::params`] order); joint extras are not
-    /// part of it.
+    /// Y(q, q̇, q̈), n×10·[`Robot::body_count`], with τ_rigid = Y·params ([`Robot::params`]
+    /// order); joint extras are not part of it.
     pub fn regressor(&self, q: &[f64], v: &[f64], a: &[f64]) -> DMatrix<f64> {
         self.check_len("q", q);
         self.check_len("v", v);
         self.check_len("a", a);
-        regressor::regressor(&self.tree, q, v, a, &self.gravity)
+        let (qb, vb, ab) = (
+            self.body_positions(q),
+            self.body_rates(v),
+            self.body_rates(a),
+        );
+        let y = regressor::regressor(&self.tree, &qb, &vb, &ab, &self.gravity);
+        self.coupling_matrix().transpose() * y
     }
 
     /// Index of the link named `name`.
@@ -303,7 +385,7 @@ impl Robot {
     /// World poses of every link frame (in [`Robot::link_names`] order).
     pub fn link_poses(&self, q: &[f64]) -> Vec<Isometry3<f64>> {
         self.check_len("q", q);
-        let bodies = kinematics::body_poses(&self.tree, q);
+        let bodies = kinematics::body_poses(&self.tree, &self.body_positions(q));
         (0..self.link_names.len())
             .map(|l| kinematics::link_pose(&self.tree, &bodies, l))
             .collect()
@@ -313,7 +395,7 @@ impl Robot {
     pub fn frame_pose(&self, q: &[f64], link: &str) -> Result<Isometry3<f64>, NumericError> {
         self.check_len("q", q);
         let l = self.link_index(link)?;
-        let bodies = kinematics::body_poses(&self.tree, q);
+        let bodies = kinematics::body_poses(&self.tree, &self.body_positions(q));
         Ok(kinematics::link_pose(&self.tree, &bodies, l))
     }
 
@@ -322,7 +404,8 @@ impl Robot {
     pub fn frame_jacobian(&self, q: &[f64], link: &str) -> Result<DMatrix<f64>, NumericError> {
         self.check_len("q", q);
         let l = self.link_index(link)?;
-        Ok(kinematics::link_jacobian(&self.tree, q, l))
+        let jac = kinematics::link_jacobian(&self.tree, &self.body_positions(q), l);
+        Ok(jac * self.coupling_matrix())
     }
 
     /// World velocity of link `link`'s frame, [linear of the origin; angular] = J·q̇.
@@ -335,8 +418,9 @@ impl Robot {
         self.check_len("q", q);
         self.check_len("v", v);
         let l = self.link_index(link)?;
-        let zero = vec![0.0; self.dof()];
-        Ok(kinematics::link_motion(&self.tree, q, v, &zero, l).0)
+        let zero = vec![0.0; self.body_count()];
+        let (qb, vb) = (self.body_positions(q), self.body_rates(v));
+        Ok(kinematics::link_motion(&self.tree, &qb, &vb, &zero, l).0)
     }
 
     /// Classical world acceleration of link `link`'s frame, [linear of the origin (d²p/dt²);
@@ -352,6 +436,11 @@ impl Robot {
         self.check_len("v", v);
         self.check_len("a", a);
         let l = self.link_index(link)?;
-        Ok(kinematics::link_motion(&self.tree, q, v, a, l).1)
+        let (qb, vb, ab) = (
+            self.body_positions(q),
+            self.body_rates(v),
+            self.body_rates(a),
+        );
+        Ok(kinematics::link_motion(&self.tree, &qb, &vb, &ab, l).1)
     }
 }

@@ -19,7 +19,7 @@ pub fn regressor(
     a: &[f64],
     gravity: &Vector3<f64>,
 ) -> DMatrix<f64> {
-    let n = tree.dof();
+    let n = tree.body_count();
     let (vel, acc) = body_velocities_accelerations(tree, q, v, a, gravity);
     let mut y = DMatrix::zeros(n, 10 * n);
     for body in 0..n {

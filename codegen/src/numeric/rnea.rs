@@ -18,7 +18,7 @@ pub fn body_velocities_accelerations(
     a: &[f64],
     gravity: &Vector3<f64>,
 ) -> (Vec<Motion>, Vec<Motion>) {
-    let n = tree.dof();
+    let n = tree.body_count();
     let base_velocity = Motion::zero();
     let base_acceleration = Motion::new(Vector3::zeros(), -gravity);
     let mut vel: Vec<Motion> = Vec::with_capacity(n);
@@ -54,7 +54,7 @@ pub fn rnea(
     a: &[f64],
     gravity: &Vector3<f64>,
 ) -> DVector<f64> {
-    let n = tree.dof();
+    let n = tree.body_count();
     let (vel, acc) = body_velocities_accelerations(tree, q, v, a, gravity);
     let mut forces: Vec<Force> = (0..n)
         .map(|i| body_force(&params[i], &vel[i], &acc[i]))

@@ -1,6 +1,6 @@
 //! The kinematic tree of the moving bodies, read from a [`Model`]: what every algorithm walks.
 //!
-//! Body i is the child link of the i-th moving joint, with every link fixed to it merged in. Its
+//! Body i is the child link of the i-th moving joint (`Model::bodies`, mimic joints included), with every link fixed to it merged in. Its
 //! frame is that link's frame. The world frame is the root link's frame; links fixed to the root
 //! belong to no body.
 
@@ -83,8 +83,8 @@ impl Tree {
     pub fn new(model: &Model) -> Result<Tree, NumericError> {
         let bad = |message: String| NumericError::InvalidModel(message);
         let poses = model.link_poses_in_body();
-        let mut joints = Vec::with_capacity(model.dofs.len());
-        for (i, &j) in model.dofs.iter().enumerate() {
+        let mut joints = Vec::with_capacity(model.bodies.len());
+        for (i, &j) in model.bodies.iter().enumerate() {
             let joint = model
                 .joints
                 .get(j)
@@ -99,10 +99,10 @@ impl Tree {
                     )));
                 }
             };
-            if joint.dof != Some(i) {
+            if joint.body != Some(i) {
                 return Err(bad(format!(
-                    "joint {}: dof index {:?}, expected {i}",
-                    joint.name, joint.dof
+                    "joint {}: body index {:?}, expected {i}",
+                    joint.name, joint.body
                 )));
             }
             let parent_link = model.links.get(joint.parent).ok_or_else(|| {
@@ -146,7 +146,7 @@ impl Tree {
                 pose_in_body: poses[index],
             });
         }
-        for (i, &j) in model.dofs.iter().enumerate() {
+        for (i, &j) in model.bodies.iter().enumerate() {
             let child = model.joints[j].child;
             if model.links.get(child).and_then(|l| l.body) != Some(i) {
                 return Err(bad(format!(
@@ -158,8 +158,8 @@ impl Tree {
         Ok(Tree { joints, links })
     }
 
-    /// Number of degrees of freedom.
-    pub fn dof(&self) -> usize {
+    /// Number of moving bodies (one per moving joint, mimic joints included).
+    pub fn body_count(&self) -> usize {
         self.joints.len()
     }
 

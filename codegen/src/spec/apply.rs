@@ -109,7 +109,7 @@ pub fn transform_standard(s: [f64; 10], r: &Mat3, p: [f64; 3]) -> [f64; 10] {
 pub(crate) fn nominal_body_standard(model: &Model) -> Vec<[f64; 10]> {
     let identity: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     let mut frame: Vec<(Mat3, [f64; 3])> = vec![(identity, [0.0; 3]); model.links.len()];
-    let mut bodies = vec![[0.0; 10]; model.dofs.len()];
+    let mut bodies = vec![[0.0; 10]; model.bodies.len()];
     for joint in &model.joints {
         if joint.kind == JointKind::Fixed {
             let (r, p) = frame[joint.parent];
@@ -119,11 +119,11 @@ pub(crate) fn nominal_body_standard(model: &Model) -> Vec<[f64; 10]> {
         }
     }
     for (li, link) in model.links.iter().enumerate() {
-        if let Some(dof) = link.body {
+        if let Some(body) = link.body {
             let (r, p) = frame[li];
             let s = transform_standard(standard_of_inertial(link.inertial.as_ref()), &r, p);
             for k in 0..10 {
-                bodies[dof][k] += s[k];
+                bodies[body][k] += s[k];
             }
         }
     }
@@ -182,6 +182,8 @@ impl Spec {
                 damping: 0.0,
                 friction: 0.0,
                 dof: None,
+                body: None,
+                mimic: None,
             });
             out.links[payload.link].child_joints.push(joint_index);
             out.links.push(Link {

@@ -670,7 +670,7 @@ fn resolve(
 
     if file.standard_bodies {
         let nominal_bodies = crate::spec::apply::nominal_body_standard(model);
-        for (dof, &ji) in model.dofs.iter().enumerate() {
+        for (body_index, &ji) in model.bodies.iter().enumerate() {
             let head = model.joints[ji].child;
             let head_name = model.links[head].name.clone();
             let body = r.index16(head, "link")?;
@@ -678,13 +678,13 @@ fn resolve(
             for (k, field) in STANDARD_FIELDS.iter().enumerate() {
                 params.push(r.declare(
                     format!("{head_name}.{field}"),
-                    nominal_bodies[dof][k],
+                    nominal_bodies[body_index][k],
                     standard_kind(body, k),
                     true,
                 )?);
             }
             for (li, link) in model.links.iter().enumerate() {
-                if link.body == Some(dof) {
+                if link.body == Some(body_index) {
                     links[li] = LinkInertia::Massless;
                     claimed.push((format!("link {}", link.name), "*".to_string()));
                 }
@@ -777,6 +777,19 @@ fn resolve(
         {
             return Err(r.err(format!(
                 "{context}: a fixed joint has no friction or armature"
+            )));
+        }
+        if let Some(m) = model.joints[ji].mimic
+            && (has_friction
+                || entry
+                    .uncertain
+                    .iter()
+                    .any(|f| JOINT_FRICTION_FIELDS.contains(&f.as_str())))
+        {
+            return Err(r.err(format!(
+                "{context}: a mimic joint is no degree of freedom and has no friction or \
+                 armature of its own; declare them on {:?}, the joint it follows",
+                model.joints[m.joint].name
             )));
         }
         if let Some(v) = entry.viscous {

@@ -1,7 +1,7 @@
 //! Hand-built models for the numeric tests, so they do not depend on the URDF reader.
 #![allow(dead_code)]
 
-use dynreg_codegen::model::{Inertial, Joint, JointKind, Link, Model, Origin};
+use dynreg_codegen::model::{Coupling, Inertial, Joint, JointKind, Link, Model, Origin};
 
 pub fn origin(xyz: [f64; 3], rpy: [f64; 3]) -> Origin {
     Origin { xyz, rpy }
@@ -42,6 +42,8 @@ impl Builder {
                 }],
                 joints: vec![],
                 dofs: vec![],
+                bodies: vec![],
+                coupling: vec![],
                 warnings: vec![],
             },
         }
@@ -83,9 +85,17 @@ impl Builder {
             damping: 0.0,
             friction: 0.0,
             dof,
+            body: dof,
+            mimic: None,
         });
-        if dof.is_some() {
+        if let Some(d) = dof {
             m.dofs.push(joint_index);
+            m.bodies.push(joint_index);
+            m.coupling.push(Coupling {
+                dof: d,
+                multiplier: 1.0,
+                offset: 0.0,
+            });
         }
         m.links[parent_index].child_joints.push(joint_index);
         m.links.push(Link {

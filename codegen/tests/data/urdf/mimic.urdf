@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- Invalid: a gripper finger mimics another. -->
+<!-- A gripper finger that mimics the other: one degree of freedom, two moving bodies. -->
 <robot name="mimic">
   <link name="base"/>
   <joint name="finger_a" type="prismatic">
