@@ -17,7 +17,7 @@ import zlib
 import numpy as np
 import pinocchio as pin
 
-from pinocchio_fixtures import GRAVITY, GRAVITY_DEFAULT, ROOT, sample, to_pin_q, urdf_tree
+from pinocchio_fixtures import GRAVITY, GRAVITY_DEFAULT, ROOT, coupling, sample, to_pin_q, urdf_tree
 
 STATES = 64
 RELATIVE = 1e-8
@@ -25,21 +25,33 @@ RELATIVE = 1e-8
 
 def rank(name):
     urdf = ROOT / "robots" / name / "robot.urdf"
-    joints, _ = urdf_tree(urdf)
+    bodies, _ = urdf_tree(urdf)
+    _, coup = coupling(bodies)
+    # Over the degrees of freedom; with mimic joints, Y = Gᵀ·Y_bodies at q_bodies = a·q + b.
+    joints = [j for j in bodies if j["mimic"] is None]
+    mimic = len(joints) < len(bodies)
     model = pin.buildModelFromUrdf(str(urdf))
     gravity = GRAVITY.get(name, GRAVITY_DEFAULT)
     model.gravity.linear = np.array(gravity)
     data = model.createData()
-    jids = [model.getJointId(j["name"]) for j in joints]
+    jids = [model.getJointId(j["name"]) for j in bodies]
+    G = np.zeros((model.nv, len(joints)))
+    for jid, (k, m, _) in zip(jids, coup):
+        G[model.idx_vs[jid], k] = m
     rng = np.random.default_rng(zlib.crc32(name.encode()))
     blocks = []
     for _ in range(STATES):
         q, v, a = sample(rng, joints)
-        qp = to_pin_q(model, joints, jids, q)
+        if mimic:
+            q = [m * q[k] + b for (k, m, b) in coup]
+            v, a = G @ v, G @ a
+            v, a = [v[model.idx_vs[jid]] for jid in jids], [a[model.idx_vs[jid]] for jid in jids]
+        qp = to_pin_q(model, bodies, jids, q)
         vp, ap = np.zeros(model.nv), np.zeros(model.nv)
-        for j, jid, x, y in zip(joints, jids, v, a):
+        for j, jid, x, y in zip(bodies, jids, v, a):
             vp[model.idx_vs[jid]], ap[model.idx_vs[jid]] = x, y
-        blocks.append(np.array(pin.computeJointTorqueRegressor(model, data, qp, vp, ap)))
+        y_bodies = np.array(pin.computeJointTorqueRegressor(model, data, qp, vp, ap))
+        blocks.append(G.T @ y_bodies if mimic else y_bodies)
     y = np.vstack(blocks)
     norms = np.linalg.norm(y, axis=0)
     scale = np.abs(y).max()
