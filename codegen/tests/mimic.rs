@@ -321,3 +321,44 @@ fn inspect_shows_the_coupling() {
         assert!(report.contains(needle), "missing {needle:?} in\n{report}");
     }
 }
+
+/// `count` revolute joints from the base, joint k > 0 mimicking joint k − 1 (joint 0 mimics the
+/// last one when `cycle`).
+fn long_chain(count: usize, cycle: bool) -> String {
+    let mut xml = String::from("<robot name=\"chain\"><link name=\"base\"/>");
+    for k in 0..count {
+        let mimic = match (k, cycle) {
+            (0, false) => String::new(),
+            (0, true) => format!("<mimic joint=\"j{}\" multiplier=\"-1\"/>", count - 1),
+            _ => format!("<mimic joint=\"j{}\" multiplier=\"-1\"/>", k - 1),
+        };
+        xml += &format!(
+            "<joint name=\"j{k}\" type=\"revolute\"><parent link=\"base\"/><child link=\"l{k}\"/>\
+             <axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/>\
+             {mimic}</joint><link name=\"l{k}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.1\" \
+             ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial></link>"
+        );
+    }
+    xml + "</robot>"
+}
+
+#[test]
+fn long_mimic_chains_and_cycles_cost_linear_time() {
+    let count = 5000;
+    let model = dynreg_codegen::model::parse_urdf(&long_chain(count, false), "chain.urdf")
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((model.dofs.len(), model.bodies.len()), (1, count));
+    for (k, c) in model.coupling.iter().enumerate() {
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        assert_eq!((c.dof, c.multiplier, c.offset), (0, sign, 0.0), "body {k}");
+    }
+    let Err(e) = dynreg_codegen::model::parse_urdf(&long_chain(count, true), "cycle.urdf") else {
+        panic!("a cycle of {count} mimics accepted");
+    };
+    let text = e.to_string();
+    assert!(
+        text.contains("cycle") && text.contains("`j0`"),
+        "{}",
+        &text[..200.min(text.len())]
+    );
+}

@@ -435,11 +435,16 @@ fn couplings(
             };
             if on_path[current] {
                 let from = path.iter().position(|&j| j == current).unwrap_or(0);
-                let names: Vec<String> = path[from..]
+                let on_cycle = &path[from..];
+                let mut names: Vec<String> = on_cycle
                     .iter()
-                    .chain(std::iter::once(&current))
+                    .take(8)
                     .map(|&j: &usize| format!("`{}`", short(&joints[j].name)))
                     .collect();
+                if on_cycle.len() > 8 {
+                    names.push(format!("… ({} joints)", on_cycle.len()));
+                }
+                names.push(format!("`{}`", short(&joints[current].name)));
                 return Err(field_error(
                     source,
                     "joint",
