@@ -142,7 +142,7 @@ fn derived_functions_match_pinocchio_mimic_models() {
             );
             let c = eval(&d, FunctionId::CoriolisMatrix, &inputs) * column(&v);
             check(&mut errors, &at("C·v"), &c, &column(&numbers(&p["c"])));
-            let c_friction = eval(&d, FunctionId::Coriolis, &inputs) - &friction;
+            let c_friction = eval(&d, FunctionId::CoriolisAndFriction, &inputs) - &friction;
             check(
                 &mut errors,
                 &at("c"),
