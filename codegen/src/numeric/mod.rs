@@ -124,6 +124,16 @@ impl Robot {
         check_finite("gravity", &gravity)?;
         let tree = Tree::new(model)?;
         let n = model.dofs.len();
+        if let Some((k, &j)) = model
+            .dofs
+            .iter()
+            .enumerate()
+            .find(|&(k, &j)| model.joints.get(j).and_then(|jt| jt.dof) != Some(k))
+        {
+            return Err(NumericError::InvalidModel(format!(
+                "degree of freedom {k} names joint index {j}, whose dof index differs"
+            )));
+        }
         if model.coupling.len() != tree.body_count() || model.coupling.iter().any(|c| c.dof >= n) {
             return Err(NumericError::InvalidModel(
                 "the mimic coupling does not match the bodies".to_string(),
