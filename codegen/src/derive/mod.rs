@@ -15,9 +15,7 @@ mod tests;
 
 use crate::expr::{Graph, NumPoly, Poly};
 use crate::model::{JointKind, Model};
-use crate::spec::{
-    Angle, Error, InertialPoly, JointValues, LinkInertia, Spec, rpy_matrix, rpy_poly,
-};
+use crate::spec::{Angle, Error, InertialPoly, JointValues, LinkInertia, Spec, rpy_poly};
 
 pub type M3 = [[f64; 3]; 3];
 const IDENTITY: M3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
@@ -240,7 +238,7 @@ fn snap(x: f64) -> f64 {
 
 /// The URDF rpy rotation with the rounding of quarter turns removed.
 fn exact_rpy(rpy: [f64; 3]) -> M3 {
-    rpy_matrix(rpy).map(|row| row.map(snap))
+    crate::model::geometry::rotation_rpy_rows(rpy).map(|row| row.map(snap))
 }
 
 /// `prefix`·Rz·Ry·Rx as polynomials when a joint origin angle is bound through its sine and

@@ -4,13 +4,29 @@
 use super::{Inertial, Model, Origin};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
-/// R = Rz(yaw)·Ry(pitch)·Rx(roll): URDF's fixed-axis X-Y-Z convention.
+/// R = Rz(yaw)·Ry(pitch)·Rx(roll): URDF's fixed-axis X-Y-Z convention, in closed form (the
+/// generator and the numeric layer share this one function).
 pub fn rotation_rpy(rpy: [f64; 3]) -> Matrix3<f64> {
-    let [roll, pitch, yaw] = rpy;
-    let rx = Rotation3::from_axis_angle(&Vector3::x_axis(), roll);
-    let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), pitch);
-    let rz = Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
-    (rz * ry * rx).into_inner()
+    let (sr, cr) = rpy[0].sin_cos();
+    let (sp, cp) = rpy[1].sin_cos();
+    let (sy, cy) = rpy[2].sin_cos();
+    Matrix3::new(
+        cy * cp,
+        cy * sp * sr - sy * cr,
+        cy * sp * cr + sy * sr,
+        sy * cp,
+        sy * sp * sr + cy * cr,
+        sy * sp * cr - cy * sr,
+        -sp,
+        cp * sr,
+        cp * cr,
+    )
+}
+
+/// [`rotation_rpy`] as rows.
+pub fn rotation_rpy_rows(rpy: [f64; 3]) -> [[f64; 3]; 3] {
+    let r = rotation_rpy(rpy);
+    std::array::from_fn(|a| std::array::from_fn(|b| r[(a, b)]))
 }
 
 /// The pose an origin describes: child frame in the parent frame.

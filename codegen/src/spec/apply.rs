@@ -1,6 +1,7 @@
 //! Evaluating a spec at symbol values: a plain numeric model for the oracle.
 
-use super::{Error, InertialPoly, LinkInertia, Mat3, Spec, rpy_matrix, standard_of_inertial};
+use super::{Error, InertialPoly, LinkInertia, Mat3, Spec, standard_of_inertial};
+use crate::model::geometry::rotation_rpy_rows;
 use crate::model::{Inertial, Joint, JointKind, Link, Model, Origin};
 
 /// Per-degree-of-freedom terms that are not part of a URDF model, at given symbol values.
@@ -113,7 +114,7 @@ pub(crate) fn nominal_body_standard(model: &Model) -> Vec<[f64; 10]> {
     for joint in &model.joints {
         if joint.kind == JointKind::Fixed {
             let (r, p) = frame[joint.parent];
-            let rj = rpy_matrix(joint.origin.rpy);
+            let rj = rotation_rpy_rows(joint.origin.rpy);
             let pj = mat_vec(&r, joint.origin.xyz);
             frame[joint.child] = (mat_mul(&r, &rj), [p[0] + pj[0], p[1] + pj[1], p[2] + pj[2]]);
         }

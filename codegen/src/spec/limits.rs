@@ -5,7 +5,8 @@
 //! [`check_values`] on the resolved values at the nominal symbols, [`check_derived`] on what is
 //! about to be emitted, so a generated file never holds a non-finite constant.
 
-use super::{Error, LinkInertia, Payload, Resolver, SpecFile};
+use super::resolve::Resolver;
+use super::{Error, LinkInertia, Payload, SpecFile};
 use crate::expr::{Node, NodeId, NumPoly};
 
 /// Largest accepted spec file (bytes), enforced while reading.

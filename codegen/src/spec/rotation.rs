@@ -107,7 +107,7 @@ mod tests {
     fn numeric_angles_give_the_numeric_rotation() {
         let rpy = [0.3, -0.7, 1.1];
         let r = rpy_poly(&rpy.map(Angle::Numeric));
-        let want = super::super::rpy_matrix(rpy);
+        let want = crate::model::geometry::rotation_rpy_rows(rpy);
         for i in 0..3 {
             for j in 0..3 {
                 let got = r[i][j].as_constant().expect("numeric");
