@@ -15,7 +15,7 @@ use crate::compare::run::{self, Case, Measurement, Motion, Sampling, Trace, Traj
 use dynreg::control::computed_torque::ComputedTorque;
 use dynreg::control::gains::Gains;
 use dynreg::control::law::Controller;
-use dynreg::control::normalized::{NormalizedSlotineLi, SaneBounds};
+use dynreg::control::normalized::SaneBounds;
 use dynreg::control::reference::{JointSample, JointTrajectory};
 use dynreg::control::slotine_li::SlotineLi;
 use dynreg::control::tuning::{ModelTuning, TuningSettings};
@@ -77,18 +77,15 @@ where
     };
     let gains = tuning(model, settings)?;
     let reference = JointTrajectory(move |t| trajectory.sample(t));
-    let law = SlotineLi::new(model.clone(), gains.slotine_li_config(&case.lambda_hat0))
-        .map_err(|e| e.to_string())?;
     let peak = run::trajectory_torque_peak(model, &trajectory, &model.nominal(), case.duration);
-    let bounds = SaneBounds::around(
+    let mut config = gains.slotine_li_config(&case.lambda_hat0);
+    config.sane_bounds = Some(SaneBounds::around(
         &model.nominal(),
         10.0,
         10.0 * profile::parameter_scale(model).max(),
         peak.map(|t| 10.0 * t.max(1.0)),
-    );
-    let law = NormalizedSlotineLi::new(law, gains.adaptation_cap(), model.nominal())
-        .map_err(|e| e.to_string())?
-        .with_bounds(bounds);
+    ));
+    let law = SlotineLi::new(model.clone(), config).map_err(|e| e.to_string())?;
     let mut controller = Controller::new(law, reference)
         .sampled(h)
         .map_err(|e| e.to_string())?;

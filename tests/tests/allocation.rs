@@ -8,6 +8,7 @@ use dynreg::control::computed_torque::ComputedTorque;
 use dynreg::control::gains::Gains;
 use dynreg::control::law::{Controller, SampledLaw};
 use dynreg::control::nam::{AdaptationForm, DiscreteUpdate, Nam, NamConfig};
+use dynreg::control::normalized::{SaneBounds, Update};
 use dynreg::control::reference::ExternalInput;
 use dynreg::control::robust::{Modifications, Saturation};
 use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig};
@@ -95,17 +96,40 @@ fn config(modified: bool) -> NamConfig<2, 2> {
     cfg
 }
 
-fn slotine_li_config(modified: bool) -> SlotineLiConfig<2, 2> {
+/// Modified: with the robust modifications and sane bounds.
+fn slotine_li_config(modified: bool, update: Update<2>) -> SlotineLiConfig<2, 2> {
     let mut cfg = SlotineLiConfig::new(2.0, 20.0, 1.0, Planar2.nominal());
     cfg.reference_gains = Some(gains());
+    cfg.update = update;
     if modified {
         cfg.modifications = modifications();
+        cfg.sane_bounds = Some(SaneBounds::around(
+            &Planar2.nominal(),
+            1.0,
+            1.0,
+            Vector::<2>::repeat(100.0),
+        ));
     }
     cfg
 }
 
-fn composite_config(modified: bool, estimator: Estimator) -> CompositeConfig<2, 2> {
-    CompositeConfig::new(slotine_li_config(modified), estimator)
+fn composite_config(
+    modified: bool,
+    update: Update<2>,
+    estimator: Estimator,
+) -> CompositeConfig<2, 2> {
+    CompositeConfig::new(slotine_li_config(modified, update), estimator)
+}
+
+/// Both parameter updates of the gradient laws.
+fn updates() -> [Update<2>; 2] {
+    [
+        Update::Euler,
+        Update::Normalized {
+            cap: 10.0,
+            nominal: Planar2.nominal(),
+        },
+    ]
 }
 
 const ESTIMATORS: [Estimator; 2] = [
@@ -153,17 +177,19 @@ fn every_law<C: ?Sized>(
                 ));
             }
         }
-        laws.push((
-            format!("Slotine-Li, modified {modified}"),
-            make_slotine_li(SlotineLi::new(Planar2, slotine_li_config(modified)).unwrap()),
-        ));
-        for estimator in ESTIMATORS {
+        for update in updates() {
+            let cfg = slotine_li_config(modified, update);
             laws.push((
-                format!("composite {estimator:?}, modified {modified}"),
-                make_composite(
-                    Composite::new(Planar2, composite_config(modified, estimator)).unwrap(),
-                ),
+                format!("Slotine-Li {update:?}, modified {modified}"),
+                make_slotine_li(SlotineLi::new(Planar2, cfg).unwrap()),
             ));
+            for estimator in ESTIMATORS {
+                let cfg = composite_config(modified, update, estimator);
+                laws.push((
+                    format!("composite {estimator:?} {update:?}, modified {modified}"),
+                    make_composite(Composite::new(Planar2, cfg).unwrap()),
+                ));
+            }
         }
     }
     laws.push((
@@ -185,7 +211,7 @@ fn the_counter_sees_allocations() {
 #[test]
 fn sampled_steps_of_every_law_allocate_nothing() {
     let laws = every_law(sampled, sampled, sampled, sampled);
-    assert_eq!(laws.len(), 15);
+    assert_eq!(laws.len(), 21);
     for (name, mut law) in laws {
         let (q, qd) = measurement(0);
         law.reset(0.0, &q, &qd);
@@ -228,42 +254,5 @@ fn continuous_evaluations_of_every_law_allocate_nothing() {
             }
         });
         assert_eq!(count, 0, "{name}");
-    }
-}
-
-#[test]
-fn normalized_slotine_li_allocates_nothing() {
-    use dynreg::control::normalized::{NormalizedSlotineLi, SaneBounds};
-    for modified in [false, true] {
-        let law = || {
-            let sl = SlotineLi::new(Planar2, slotine_li_config(modified)).unwrap();
-            let bounds =
-                SaneBounds::around(&Planar2.nominal(), 1.0, 1.0, Vector::<2>::repeat(100.0));
-            NormalizedSlotineLi::new(sl, 10.0, Planar2.nominal())
-                .unwrap()
-                .with_bounds(bounds)
-        };
-        let mut s = sampled(law());
-        let (q, qd) = measurement(0);
-        s.reset(0.0, &q, &qd);
-        let mut c = continuous(law());
-        let len = c.state_len();
-        let mut state = [0.0; 64];
-        let mut derivative = [0.0; 64];
-        c.initial_state(0.0, &q, &qd, &mut state[..len]);
-        let mut checksum = 0.0;
-        let count = allocations_during(|| {
-            for k in 0..2000 {
-                let (q, qd) = measurement(k);
-                let t = k as f64 * 1e-3;
-                checksum += s.step(t, &q, &qd).torque.sum();
-                checksum += c
-                    .evaluate(t, &q, &qd, &state[..len], &mut derivative[..len])
-                    .torque
-                    .sum();
-            }
-        });
-        assert_eq!(count, 0, "modified {modified}");
-        assert!(checksum.is_finite());
     }
 }

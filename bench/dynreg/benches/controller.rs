@@ -85,7 +85,7 @@ fn bench_slotine_li<const N: usize, const P: usize, M: Manipulator<N, P> + Clone
     robot: &str,
     model: &M,
 ) {
-    use dynreg::control::normalized::NormalizedSlotineLi;
+    use dynreg::control::normalized::Update;
     use dynreg::control::slotine_li::SlotineLi;
     use dynreg::control::tuning::{ModelTuning, TuningSettings};
     let states = read_states::<N>(robot);
@@ -119,15 +119,15 @@ fn bench_slotine_li<const N: usize, const P: usize, M: Manipulator<N, P> + Clone
         TuningSettings::at_bandwidth(40.0),
     )
     .expect("tuning");
-    let law = || {
-        SlotineLi::new(model.clone(), gains.slotine_li_config(&model.nominal())).expect("config")
+    let law = |update: Update<P>| {
+        let mut config = gains.slotine_li_config(&model.nominal());
+        config.update = update;
+        SlotineLi::new(model.clone(), config).expect("config")
     };
-    let mut euler = Controller::new(law(), reference())
+    let mut euler = Controller::new(law(Update::Euler), reference())
         .sampled(H)
         .expect("period");
-    let normalized =
-        NormalizedSlotineLi::new(law(), gains.adaptation_cap(), model.nominal()).expect("cap");
-    let mut normalized = Controller::new(normalized, reference())
+    let mut normalized = Controller::new(law(gains.update()), reference())
         .sampled(H)
         .expect("period");
     let controllers: [(&str, &mut dyn SampledController<N, P>); 2] = [

@@ -19,6 +19,11 @@
 //!   dG/dt = β(t)G − G W̄ᵀW̄ G, β(t) = β0(1 − tr G / k0) clamped at ≥ 0, G(0) = g0·Γ (so G stays
 //!   bounded by tr G ≤ k0 and keeps adapting when excitation returns).
 //!
+//! The tracking configuration's [`Update`](crate::control::normalized::Update) applies to the
+//! tracking term: with [`Update::Normalized`](crate::control::normalized::Update::Normalized), s
+//! in Yᵀs becomes the normalized w = (D̂ + YΓYᵀ/ω_a²)⁻¹D̂s (G in place of Γ for least squares),
+//! so the adaptation stiffness of the tracking error stays below ω_a.
+//!
 //! Sampled form: the torque with λ̂_k is held over the period; the first-order filters advance
 //! by their exact ZOH discretization (α = e^{−ah}); G by the information form
 //! G⁺ = (G⁻¹ + hW̄ᵀW̄)⁻¹ = G − GW̄ᵀ(I/h + W̄GW̄ᵀ)⁻¹W̄G (an N×N solve), scaled by (1 + hβ);
@@ -29,6 +34,7 @@ use crate::control::gains::Gains;
 use crate::control::law::{
     ConfigError, ContinuousLaw, DesiredMotion, Discretization, LawState, SampledLaw,
 };
+use crate::control::normalized::diagonal_gain_times_transpose;
 use crate::control::slotine_li::{self, SlotineLiConfig, Tracking};
 use crate::control::{self as ctl, ControlOutput};
 use crate::manipulator::{Manipulator, Matrix, Vector};
@@ -332,14 +338,30 @@ where
         ))
     }
 
-    /// The combined error direction Yᵀs + weight·W̄ᵀe (before the gain).
-    fn combined(&self, tr: &Tracking<N, P>, pr: &Prediction<N, P>) -> Vector<P> {
+    /// The combined error direction Yᵀs + weight·W̄ᵀe before the gain; with the normalized
+    /// update, s is replaced by w at q, normalized with `gain` (Γ when `None`).
+    fn combined(
+        &self,
+        q: &Vector<N>,
+        tr: &Tracking<N, P>,
+        pr: &Prediction<N, P>,
+        gain: Option<&Matrix<P, P>>,
+    ) -> Vector<P> {
         let weight = match self.config.estimator {
             Estimator::Gradient { prediction_weight } => prediction_weight,
             Estimator::LeastSquares { .. } => 1.0,
         };
-        tr.regressor.transpose() * tr.sliding.s
-            + pr.filtered_regressor.transpose() * pr.error * weight
+        let y = &tr.regressor;
+        let gain_yt = || match gain {
+            Some(g) => g * y.transpose(),
+            None => diagonal_gain_times_transpose(&self.config.tracking.gamma, y),
+        };
+        let w =
+            self.config
+                .tracking
+                .update
+                .sliding_error(&self.model, q, y, gain_yt, &tr.sliding.s);
+        y.transpose() * w + pr.filtered_regressor.transpose() * pr.error * weight
     }
 
     /// The error norm the dead zone sees: ‖(s, e)‖.
@@ -413,11 +435,15 @@ where
         ds.rest_regressor = (pr.terms.rest_regressor - state.rest_regressor) * a;
         ds.rest_known = (pr.terms.rest_known - state.rest_known) * a;
         ds.torque = (tr.torque - state.torque) * a;
-        let direction = self.combined(&tr, &pr);
         let raw = match self.config.estimator {
-            Estimator::Gradient { .. } => direction.component_mul(&tracking.gamma) * -1.0,
+            Estimator::Gradient { .. } => {
+                self.combined(q, &tr, &pr, None)
+                    .component_mul(&tracking.gamma)
+                    * -1.0
+            }
             Estimator::LeastSquares { .. } => {
                 let g = &state.gain;
+                let direction = self.combined(q, &tr, &pr, Some(g));
                 let gw = g * pr.filtered_regressor.transpose();
                 ds.gain = g * self.forgetting(g) - gw * gw.transpose();
                 if !ctl::all_finite(&ds.gain) {
@@ -495,16 +521,19 @@ where
         };
         let mut out = tr.output(desired, &state.lambda_hat);
         let h = discrete.period;
-        let direction = self.combined(&tr, &pr);
         let cfg = &self.config;
         let increment = match cfg.estimator {
-            Estimator::Gradient { .. } => direction.component_mul(&cfg.tracking.gamma) * -h,
+            Estimator::Gradient { .. } => {
+                self.combined(q, &tr, &pr, None)
+                    .component_mul(&cfg.tracking.gamma)
+                    * -h
+            }
             Estimator::LeastSquares { .. } => {
                 let beta = self.forgetting(&state.gain);
                 if let Some(g) = information_update(&state.gain, &pr.filtered_regressor, h) {
                     state.gain = g * (1.0 + h * beta);
                 }
-                -(state.gain * direction) * h
+                -(state.gain * self.combined(q, &tr, &pr, Some(&state.gain))) * h
             }
         };
         let adjusted = cfg.tracking.modifications.sampled_update(

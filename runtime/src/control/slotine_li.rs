@@ -12,7 +12,9 @@
 //! [`SlotineLiConfig::reference_gains`] (the filter H, q̈_d = K1 q_d + K2 q̇_d + v).
 //!
 //! Sampled form: at t_k the torque is computed with λ̂_k and held; then
-//! λ̂_{k+1} = λ̂_k − hΓYᵀs (forward Euler, through [`Modifications::sampled_update`]) and the
+//! λ̂_{k+1} = λ̂_k − hΓYᵀs (forward Euler, [`Update::Euler`]) or the normalized
+//! λ̂_k − hΓYᵀw ([`Update::Normalized`], bounded adaptation stiffness, see
+//! [`normalized`](crate::control::normalized)), through [`Modifications::sampled_update`]; the
 //! shell advances the reference filter by the same discretization as every other law.
 //!
 //! The tracking term ([`tracking`]) is the composite law's too.
@@ -21,6 +23,7 @@ use crate::control::gains::Gains;
 use crate::control::law::{
     ConfigError, ContinuousLaw, DesiredMotion, Discretization, LawState, SampledLaw,
 };
+use crate::control::normalized::{SaneBounds, Update, diagonal_gain_times_transpose};
 use crate::control::robust::Modifications;
 use crate::control::{self as ctl, ControlOutput, Status};
 use crate::manipulator::{Manipulator, Matrix, Vector};
@@ -42,10 +45,14 @@ pub struct SlotineLiConfig<const N: usize, const P: usize> {
     pub reference_gains: Option<Gains<N>>,
     /// Robust modifications (default none).
     pub modifications: Modifications<N, P>,
+    /// The parameter update (default [`Update::Euler`]).
+    pub update: Update<P>,
+    /// Flag λ̂ or τ outside these bounds in [`Status::out_of_bounds`] (default none).
+    pub sane_bounds: Option<SaneBounds<N, P>>,
 }
 
 impl<const N: usize, const P: usize> SlotineLiConfig<N, P> {
-    /// Λ = λ·I, K_D = k_d·I, Γ = γ·I, no modification.
+    /// Λ = λ·I, K_D = k_d·I, Γ = γ·I, no modification, forward Euler, no sane bounds.
     pub fn new(sliding_gain: f64, kd: f64, gamma: f64, lambda_hat0: Vector<P>) -> Self {
         Self {
             sliding_gain: Matrix::identity() * sliding_gain,
@@ -54,6 +61,8 @@ impl<const N: usize, const P: usize> SlotineLiConfig<N, P> {
             lambda_hat0,
             reference_gains: None,
             modifications: Modifications::none(),
+            update: Update::Euler,
+            sane_bounds: None,
         }
     }
 
@@ -68,6 +77,7 @@ impl<const N: usize, const P: usize> SlotineLiConfig<N, P> {
         if !ctl::all_finite(&self.lambda_hat0) {
             return Err(ConfigError::InitialEstimate);
         }
+        self.update.validate()?;
         self.modifications
             .validate()
             .map_err(ConfigError::Modifications)
@@ -192,7 +202,8 @@ impl<const N: usize, const P: usize> Tracking<N, P> {
 
 /// The tracking term τ = Y(q, q̇, q̇r, q̈r)λ̂ + known − K_D s of `config` at λ̂ = `lambda`, then
 /// limited by the modifications' saturation; a non-finite τ is replaced by the one at λ̂(0) (or
-/// zero). `None` when the measurement or the desired motion is not finite.
+/// zero); `out_of_bounds` set from the config's sane bounds. `None` when the measurement or the
+/// desired motion is not finite.
 pub fn tracking<M: Manipulator<N, P>, const N: usize, const P: usize>(
     model: &M,
     config: &SlotineLiConfig<N, P>,
@@ -219,6 +230,9 @@ pub fn tracking<M: Manipulator<N, P>, const N: usize, const P: usize>(
     }
     let limited = config.modifications.limit_torque(&torque);
     status.torque_saturated = limited.saturated;
+    if let Some(b) = &config.sane_bounds {
+        status.out_of_bounds = b.violated(lambda, &limited.torque);
+    }
     Some(Tracking {
         torque: limited.torque,
         regressor: if ctl::all_finite(&y) {
@@ -274,9 +288,18 @@ where
         &self.model
     }
 
-    /// The law's own dλ̂/dt = −ΓYᵀs, before modifications.
-    fn raw_rate(&self, tr: &Tracking<N, P>) -> Vector<P> {
-        (tr.regressor.transpose() * tr.sliding.s).component_mul(&self.config.gamma) * -1.0
+    /// The law's own dλ̂/dt = −ΓYᵀs (or −ΓYᵀw, [`Update::Normalized`]) at q, before
+    /// modifications.
+    fn raw_rate(&self, q: &Vector<N>, tr: &Tracking<N, P>) -> Vector<P> {
+        let gamma = &self.config.gamma;
+        let w = self.config.update.sliding_error(
+            &self.model,
+            q,
+            &tr.regressor,
+            || diagonal_gain_times_transpose(gamma, &tr.regressor),
+            &tr.sliding.s,
+        );
+        (tr.regressor.transpose() * w).component_mul(gamma) * -1.0
     }
 }
 
@@ -318,7 +341,7 @@ where
             return (not_finite(desired, &state.lambda_hat), ds);
         };
         let mut out = tr.output(desired, &state.lambda_hat);
-        let raw = self.raw_rate(&tr);
+        let raw = self.raw_rate(q, &tr);
         let adjusted = self.config.modifications.continuous_rate(
             &self.model,
             q,
@@ -358,7 +381,7 @@ where
             return not_finite(desired, &state.lambda_hat);
         };
         let mut out = tr.output(desired, &state.lambda_hat);
-        let increment = self.raw_rate(&tr) * *h;
+        let increment = self.raw_rate(q, &tr) * *h;
         let adjusted = self.config.modifications.sampled_update(
             &self.model,
             q,

@@ -18,6 +18,7 @@
 //! on the UR5 and the Panda within the first 20 ms; with this scaling and the cap, ω = 40 rad/s
 //! at 1 kHz is bounded and converged in 8 of 8 UR5 sweep runs (60 standard parameters).
 
+use crate::control::normalized::Update;
 use crate::control::reference::JointSample;
 use crate::control::slotine_li::SlotineLiConfig;
 use crate::manipulator::{Manipulator, Matrix, Vector};
@@ -100,6 +101,8 @@ pub struct ModelTuning<const N: usize, const P: usize> {
     pub gamma: Vector<P>,
     /// dᵢ = mean YᵢᵀD(q_home)⁻¹Yᵢ along the reference (before the floor).
     pub column_energy: Vector<P>,
+    /// The λ the gains were derived at (D̂ of the normalized update).
+    pub nominal: Vector<P>,
 }
 
 impl<const N: usize, const P: usize> ModelTuning<N, P> {
@@ -146,6 +149,7 @@ impl<const N: usize, const P: usize> ModelTuning<N, P> {
             kd: d_home * omega,
             gamma,
             column_energy: energy,
+            nominal: *nominal,
         })
     }
 
@@ -154,13 +158,24 @@ impl<const N: usize, const P: usize> ModelTuning<N, P> {
         self.settings.cap * self.settings.bandwidth
     }
 
-    /// A Slotine–Li (or composite tracking) configuration with these gains, starting from
-    /// λ̂(0) = `lambda_hat0`, no modification.
+    /// The normalized update with cap ω_a = [`adaptation_cap`](Self::adaptation_cap) and D̂ at
+    /// [`nominal`](Self::nominal).
+    pub fn update(&self) -> Update<P> {
+        Update::Normalized {
+            cap: self.adaptation_cap(),
+            nominal: self.nominal,
+        }
+    }
+
+    /// A Slotine–Li (or composite tracking) configuration with these gains and the normalized
+    /// [`update`](Self::update), starting from λ̂(0) = `lambda_hat0`, no modification, no sane
+    /// bounds.
     pub fn slotine_li_config(&self, lambda_hat0: &Vector<P>) -> SlotineLiConfig<N, P> {
         let mut cfg = SlotineLiConfig::new(1.0, 1.0, 1.0, *lambda_hat0);
         cfg.sliding_gain = self.sliding_gain;
         cfg.kd = self.kd;
         cfg.gamma = self.gamma;
+        cfg.update = self.update();
         cfg
     }
 }
