@@ -12,9 +12,10 @@
 
 use crate::compare::profile;
 use crate::compare::run::{self, Case, Measurement, Motion, Sampling, Trace, Trajectory};
+use dynreg::control::composite::{Composite, CompositeConfig, Estimator};
 use dynreg::control::computed_torque::ComputedTorque;
 use dynreg::control::gains::Gains;
-use dynreg::control::law::Controller;
+use dynreg::control::law::{ConfigError, Controller};
 use dynreg::control::normalized::SaneBounds;
 use dynreg::control::reference::{JointSample, JointTrajectory};
 use dynreg::control::slotine_li::SlotineLi;
@@ -57,9 +58,43 @@ pub fn tuning<M: Manipulator<N, P>, const N: usize, const P: usize>(
     .map_err(|e| e.to_string())
 }
 
+/// The composite law's least squares for the tuned runs: G(0) = Γ, forgetting β0 = 1/s,
+/// tr G ≤ 10·tr Γ (the tracking term's Γ and update are the tuned ones).
+pub fn least_squares<const P: usize>(gamma: &Vector<P>) -> Estimator {
+    Estimator::LeastSquares {
+        initial_gain: 1.0,
+        forgetting: 1.0,
+        max_trace: 10.0 * gamma.sum(),
+    }
+}
+
+/// Which tuned law runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TunedLaw {
+    /// Slotine–Li with the tuned gains and the normalized update.
+    SlotineLi,
+    /// The composite law over the same tracking configuration with [`least_squares`].
+    CompositeLeastSquares,
+}
+
 /// Runs the tuned Slotine–Li law of `model` in `case` against `plant` at 1 kHz or the case's
 /// period, flagging λ̂ beyond ±10× the nominal magnitudes or |τ| beyond 10× the trajectory's peak.
 pub fn run<M, MP, const N: usize, const PP: usize, const P: usize>(
+    model: &M,
+    plant: &Plant<MP, N, PP>,
+    case: &Case<N, P>,
+    settings: TuningSettings,
+) -> Result<Trace<N, P>, String>
+where
+    M: Manipulator<N, P> + Clone,
+    MP: Manipulator<N, PP>,
+{
+    run_law(TunedLaw::SlotineLi, model, plant, case, settings)
+}
+
+/// Runs `law` with the gains of `settings` (see [`run`]).
+pub fn run_law<M, MP, const N: usize, const PP: usize, const P: usize>(
+    law: TunedLaw,
     model: &M,
     plant: &Plant<MP, N, PP>,
     case: &Case<N, P>,
@@ -85,11 +120,20 @@ where
         10.0 * profile::parameter_scale(model).max(),
         peak.map(|t| 10.0 * t.max(1.0)),
     ));
-    let law = SlotineLi::new(model.clone(), config).map_err(|e| e.to_string())?;
-    let mut controller = Controller::new(law, reference)
-        .sampled(h)
-        .map_err(|e| e.to_string())?;
-    run::run_sampled(plant, &mut controller, case, false)
+    let error = |e: ConfigError| e.to_string();
+    match law {
+        TunedLaw::SlotineLi => {
+            let law = SlotineLi::new(model.clone(), config).map_err(error)?;
+            let mut controller = Controller::new(law, reference).sampled(h).map_err(error)?;
+            run::run_sampled(plant, &mut controller, case, false)
+        }
+        TunedLaw::CompositeLeastSquares => {
+            let config = CompositeConfig::new(config, least_squares(&gains.gamma));
+            let law = Composite::new(model.clone(), config).map_err(error)?;
+            let mut controller = Controller::new(law, reference).sampled(h).map_err(error)?;
+            run::run_sampled(plant, &mut controller, case, false)
+        }
+    }
 }
 
 /// Computed torque at the bandwidth of `settings` (K1 = −ω²I, K2 = −2ωI) with the case's λ̂(0).
@@ -111,8 +155,7 @@ where
     };
     let gains = Gains::decoupled(bandwidth, 1.0).map_err(|e| e.to_string())?;
     let reference = JointTrajectory(move |t| trajectory.sample(t));
-    let ct =
-        ComputedTorque::new(model.clone(), gains, case.lambda_hat0).map_err(|e| e.to_string())?;
+    let ct = ComputedTorque::new(model.clone(), gains, case.lambda_hat0).map_err(|e| e.to_string())?;
     let mut ct = Controller::new(ct, reference)
         .sampled(h)
         .map_err(|e| e.to_string())?;
@@ -136,6 +179,8 @@ pub struct SweepSettings {
     pub tolerance: f64,
     /// Length of the final window (s).
     pub window: f64,
+    /// The law.
+    pub law: TunedLaw,
     /// The law's settings.
     pub tuning: TuningSettings,
     /// Seed of the first run.
@@ -152,6 +197,7 @@ impl Default for SweepSettings {
             bound: 1.0,
             tolerance: 1e-3,
             window: 2.0,
+            law: TunedLaw::SlotineLi,
             tuning: TuningSettings::at_bandwidth(40.0),
             seed: 11,
         }
@@ -181,12 +227,28 @@ pub fn sweep_case<M: Manipulator<N, P>, const N: usize, const P: usize>(
     settings: &SweepSettings,
     index: usize,
 ) -> Case<N, P> {
+    sweep_case_on(model, |x: &Vector<P>| *x, settings, index)
+}
+
+/// The case of run `index` for a controller model whose λ is `to_model` of the plant model
+/// `plant_model`'s (a base-parameter model of a standard one): λ̂(0) = `to_model` of the
+/// perturbed nominal plant λ, so every plant parameter is perturbed; the reference is the
+/// controller model's.
+pub fn sweep_case_on<MP, const N: usize, const PP: usize, const P: usize>(
+    plant_model: &MP,
+    to_model: impl Fn(&Vector<PP>) -> Vector<P>,
+    settings: &SweepSettings,
+    index: usize,
+) -> Case<N, P>
+where
+    MP: Manipulator<N, PP>,
+{
     let mut rng = Rng::new(settings.seed.wrapping_add(index as u64 * 0x9E37_79B9));
     let mut symmetric = || 2.0 * rng.uniform() - 1.0;
-    let lambda_hat0 = model
+    let perturbed = plant_model
         .nominal()
         .map(|x| x * (1.0 + settings.parameter_error * symmetric()));
-    let trajectory = reference::<M, N, P>();
+    let trajectory = reference::<MP, N, PP>();
     let q0 = trajectory.sample(0.0).q
         + Vector::<N>::from_fn(|_, _| settings.initial_error * symmetric());
     Case {
@@ -194,8 +256,8 @@ pub fn sweep_case<M: Manipulator<N, P>, const N: usize, const P: usize>(
         duration: settings.duration,
         motion: Motion::Joint(trajectory),
         q0,
-        lambda_hat0,
-        lambda_final: Some(profile::payload_truth(model)),
+        lambda_hat0: to_model(&perturbed),
+        lambda_final: Some(to_model(&profile::payload_truth(plant_model))),
         sampling: Sampling::Period(1e-3),
         measurement: Measurement::EXACT,
         torque_limit: None,
@@ -224,13 +286,29 @@ pub fn sweep<M, const N: usize, const P: usize>(
 where
     M: Manipulator<N, P> + Clone + Send + Sync,
 {
+    sweep_on(model, model, |x: &Vector<P>| *x, settings, progress)
+}
+
+/// The sweep of the tuned law on `model` against a plant of `plant_model` (with the payload),
+/// λ̂(0) mapped by `to_model` ([`sweep_case_on`]): a base-parameter model on its standard one.
+pub fn sweep_on<M, MP, const N: usize, const PP: usize, const P: usize>(
+    model: &M,
+    plant_model: &MP,
+    to_model: impl Fn(&Vector<PP>) -> Vector<P> + Sync,
+    settings: &SweepSettings,
+    progress: impl Fn(usize) + Sync,
+) -> SweepOutcome
+where
+    M: Manipulator<N, P> + Clone + Send + Sync,
+    MP: Manipulator<N, PP> + Clone + Send + Sync,
+{
     let done = AtomicUsize::new(0);
-    let plant = Plant::new(model.clone(), profile::payload_truth(model));
+    let plant = Plant::new(plant_model.clone(), profile::payload_truth(plant_model));
     let results: Vec<Option<(bool, f64, bool)>> = (0..settings.runs)
         .into_par_iter()
         .map(|i| {
-            let case = sweep_case(model, settings, i);
-            let trace = run(model, &plant, &case, settings.tuning).ok();
+            let case = sweep_case_on(plant_model, &to_model, settings, i);
+            let trace = run_law(settings.law, model, &plant, &case, settings.tuning).ok();
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
             trace.map(|t| {
                 let bounded = t.diverged_at.is_none()

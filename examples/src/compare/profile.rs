@@ -9,8 +9,8 @@ use dynreg::{Manipulator, Matrix, Vector};
 pub fn home<M: Manipulator<N, P>, const N: usize, const P: usize>() -> Vector<N> {
     let named: &[f64] = match M::NAME {
         "planar2" | "planar2_standard" | "planar2_length" => &[0.5, 0.8],
-        "ur5" | "ur5_standard" => &[0.0, -1.2, 1.4, -1.5, -1.57, 0.0],
-        "panda" => &[0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8],
+        "ur5" | "ur5_standard" | "ur5_base" => &[0.0, -1.2, 1.4, -1.5, -1.57, 0.0],
+        "panda" | "panda_base" => &[0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8],
         _ => &[],
     };
     if named.len() == N {
