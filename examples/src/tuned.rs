@@ -58,23 +58,33 @@ pub fn tuning<M: Manipulator<N, P>, const N: usize, const P: usize>(
     .map_err(|e| e.to_string())
 }
 
-/// The composite law's least squares for the tuned runs: G(0) = Γ, forgetting β0 = 1/s,
-/// tr G ≤ 10·tr Γ (the tracking term's Γ and update are the tuned ones).
-pub fn least_squares<const P: usize>(gamma: &Vector<P>) -> Estimator {
+/// The composite law's least squares for the tuned runs: G(0) = g0·Γ, forgetting β0 = 1/s,
+/// tr G ≤ 10·g0·tr Γ (the tracking term's Γ and update are the tuned ones; the normalized
+/// update bounds the adaptation stiffness however large G is).
+pub fn least_squares<const P: usize>(gamma: &Vector<P>, initial_gain: f64) -> Estimator {
     Estimator::LeastSquares {
-        initial_gain: 1.0,
+        initial_gain,
         forgetting: 1.0,
-        max_trace: 10.0 * gamma.sum(),
+        max_trace: 10.0 * initial_gain * gamma.sum(),
     }
 }
 
 /// Which tuned law runs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum TunedLaw {
     /// Slotine–Li with the tuned gains and the normalized update.
     SlotineLi,
     /// The composite law over the same tracking configuration with [`least_squares`].
-    CompositeLeastSquares,
+    CompositeLeastSquares {
+        /// g0 of G(0) = g0·Γ.
+        initial_gain: f64,
+    },
+}
+
+impl TunedLaw {
+    /// The composite law with g0 = 10: bounded on the Panda at ω = 60 rad/s where g0 = 100 is
+    /// not in every run (docs/adaptive-control.md).
+    pub const COMPOSITE: TunedLaw = TunedLaw::CompositeLeastSquares { initial_gain: 10.0 };
 }
 
 /// Runs the tuned Slotine–Li law of `model` in `case` against `plant` at 1 kHz or the case's
@@ -127,8 +137,8 @@ where
             let mut controller = Controller::new(law, reference).sampled(h).map_err(error)?;
             run::run_sampled(plant, &mut controller, case, false)
         }
-        TunedLaw::CompositeLeastSquares => {
-            let config = CompositeConfig::new(config, least_squares(&gains.gamma));
+        TunedLaw::CompositeLeastSquares { initial_gain } => {
+            let config = CompositeConfig::new(config, least_squares(&gains.gamma, initial_gain));
             let law = Composite::new(model.clone(), config).map_err(error)?;
             let mut controller = Controller::new(law, reference).sampled(h).map_err(error)?;
             run::run_sampled(plant, &mut controller, case, false)
@@ -219,6 +229,9 @@ pub struct SweepOutcome {
     pub worst_final: f64,
     /// Runs whose status flagged λ̂ or τ out of the sane bounds at some sample.
     pub flagged: usize,
+    /// Median over the bounded runs of ‖λ̂(end) − λ‖/‖λ‖, λ the plant's (the controller
+    /// model's part of it for a base-parameter model).
+    pub median_estimate_error: f64,
 }
 
 /// The case of run `index`: plant with the 2 kg payload, λ̂(0) the perturbed nominal λ.
@@ -264,6 +277,17 @@ where
     }
 }
 
+/// ‖λ̂(end) − λ‖/‖λ‖ with λ the case's `lambda_final` (NaN without it or without samples).
+pub fn estimate_error<const N: usize, const P: usize>(
+    trace: &Trace<N, P>,
+    case: &Case<N, P>,
+) -> f64 {
+    match (trace.samples.last(), case.lambda_final) {
+        (Some(s), Some(truth)) => (s.lambda_hat - truth).norm() / truth.norm(),
+        _ => f64::NAN,
+    }
+}
+
 /// RMS ‖q − q_d‖ over the last `window` s of a trace.
 pub fn final_rms<const N: usize, const P: usize>(trace: &Trace<N, P>, window: f64) -> f64 {
     let end = trace.samples.last().map_or(0.0, |s| s.t);
@@ -304,7 +328,7 @@ where
 {
     let done = AtomicUsize::new(0);
     let plant = Plant::new(plant_model.clone(), profile::payload_truth(plant_model));
-    let results: Vec<Option<(bool, f64, bool)>> = (0..settings.runs)
+    let results: Vec<Option<(bool, f64, bool, f64)>> = (0..settings.runs)
         .into_par_iter()
         .map(|i| {
             let case = sweep_case_on(plant_model, &to_model, settings, i);
@@ -317,7 +341,8 @@ where
                             && (s.q - s.q_desired).norm() < settings.bound
                     });
                 let flagged = t.samples.iter().any(|s| s.status.out_of_bounds);
-                (bounded, final_rms(&t, settings.window), flagged)
+                let estimate = estimate_error(&t, &case);
+                (bounded, final_rms(&t, settings.window), flagged, estimate)
             })
         })
         .collect();
@@ -328,6 +353,13 @@ where
         .map(|r| r.1)
         .collect();
     finals.sort_by(f64::total_cmp);
+    let mut estimates: Vec<f64> = results
+        .iter()
+        .flatten()
+        .filter(|r| r.0)
+        .map(|r| r.3)
+        .collect();
+    estimates.sort_by(f64::total_cmp);
     SweepOutcome {
         runs: settings.runs,
         bounded: finals.len(),
@@ -335,5 +367,9 @@ where
         median_final: finals.get(finals.len() / 2).copied().unwrap_or(f64::NAN),
         worst_final: finals.last().copied().unwrap_or(f64::NAN),
         flagged: results.iter().flatten().filter(|r| r.2).count(),
+        median_estimate_error: estimates
+            .get(estimates.len() / 2)
+            .copied()
+            .unwrap_or(f64::NAN),
     }
 }

@@ -1,6 +1,7 @@
-//! The model-tuned Slotine–Li law: gains as the tuning module documents them, bounded and
-//! converged on the UR5 where today's sampled law runs away, and at least 10× below computed
-//! torque in the user's check.
+//! The model-tuned gradient laws: gains as the tuning module documents them; Slotine–Li bounded
+//! and converged on the UR5 where forward Euler runs away; the composite law reaching the
+//! targets on the UR5 and the Kinova, bounded on the Panda and identifying the UR5's base
+//! parameters; both at least 10× below computed torque in the user's check.
 
 use dynreg::Manipulator;
 use dynreg::control::reference::JointSample;
@@ -109,7 +110,8 @@ fn short_sweep_on_the_ur5_is_bounded_and_converges() {
 }
 
 /// The user's check: 20 s at 1 kHz on the UR5 with the payload the estimate starts without;
-/// the tuned law at its defaults against computed torque at the same bandwidth.
+/// each tuned law (Slotine–Li, composite) at its defaults against computed torque at the same
+/// bandwidth.
 #[test]
 fn tuned_law_is_ten_times_below_computed_torque_on_the_ur5() {
     let model = Ur5;
@@ -128,11 +130,79 @@ fn tuned_law_is_ten_times_below_computed_torque_on_the_ur5() {
         torque_limit: None,
     };
     let plant = Plant::new(model, profile::payload_truth(&model));
-    let adaptive = tuned::run(&model, &plant, &case, settings).unwrap();
     let ct = tuned::run_computed_torque(&model, &plant, &case, 40.0).unwrap();
-    let (a, c) = (tuned::final_rms(&adaptive, 5.0), tuned::final_rms(&ct, 5.0));
-    assert!(
-        a.is_finite() && c / a >= 10.0,
-        "adaptive {a:.3e}, computed torque {c:.3e}"
+    let c = tuned::final_rms(&ct, 5.0);
+    for law in [tuned::TunedLaw::SlotineLi, tuned::TunedLaw::COMPOSITE] {
+        let adaptive = tuned::run_law(law, &model, &plant, &case, settings).unwrap();
+        let a = tuned::final_rms(&adaptive, 5.0);
+        assert!(
+            a.is_finite() && c / a >= 10.0,
+            "{law:?}: adaptive {a:.3e}, computed torque {c:.3e}"
+        );
+    }
+}
+
+/// A short sweep of the composite law (least squares, the tuned gains and the normalized
+/// update) at ω = 60 rad/s: `runs` runs of 20 s, the 2 kg payload unknown, ±30 % errors, ±0.2 rad
+/// offsets, as `cargo run --release --example arms` runs it.
+fn composite_sweep<M, const N: usize, const P: usize>(model: &M, runs: usize) -> tuned::SweepOutcome
+where
+    M: Manipulator<N, P> + Clone + Send + Sync,
+{
+    let settings = SweepSettings {
+        runs,
+        law: tuned::TunedLaw::COMPOSITE,
+        tuning: TuningSettings::at_bandwidth(60.0),
+        ..SweepSettings::default()
+    };
+    tuned::sweep(model, &settings, |_| {})
+}
+
+/// The targets on the UR5 with 60 standard parameters: bounded, converged, median final RMS
+/// below 2e-4 rad.
+#[test]
+fn composite_law_reaches_the_targets_on_the_ur5_with_standard_parameters() {
+    let o = composite_sweep(&Ur5Standard, 2);
+    assert_eq!((o.bounded, o.converged), (2, 2), "{o:?}");
+    assert!(o.median_final < 2e-4, "{o:?}");
+}
+
+#[test]
+fn composite_law_reaches_the_targets_on_the_kinova() {
+    let o = composite_sweep(&dynreg_robots::kinova::Kinova, 2);
+    assert_eq!((o.bounded, o.converged), (2, 2), "{o:?}");
+    assert!(o.median_final < 2e-4, "{o:?}");
+}
+
+/// The Panda (70 standard parameters) is bounded and converged (below 1e-3 rad) but its median
+/// stays above the 2e-4 rad target (docs/adaptive-control.md).
+#[test]
+fn composite_law_is_bounded_and_converges_on_the_panda() {
+    let o = composite_sweep(&dynreg_robots::panda::Panda, 2);
+    assert_eq!((o.bounded, o.converged), (2, 2), "{o:?}");
+}
+
+/// On the exciting reference, the composite law with G(0) = 100·Γ estimates the UR5's 36 base
+/// parameters (against a plant of the 60 standard ones with the payload, λ̂(0) the base part of
+/// the ±30 % perturbed standard λ) within 5 % of the truth after 20 s (with g0 = 1, 14 %).
+#[test]
+fn composite_law_identifies_the_base_parameters_of_the_ur5() {
+    use dynreg_robots::ur5_base::Ur5Base;
+    let settings = SweepSettings {
+        runs: 2,
+        law: tuned::TunedLaw::CompositeLeastSquares {
+            initial_gain: 100.0,
+        },
+        tuning: TuningSettings::at_bandwidth(60.0),
+        ..SweepSettings::default()
+    };
+    let o = tuned::sweep_on(
+        &Ur5Base,
+        &Ur5Standard,
+        |x| Ur5Base.base_from_full(x),
+        &settings,
+        |_| {},
     );
+    assert_eq!(o.bounded, 2, "{o:?}");
+    assert!(o.median_estimate_error < 0.05, "{o:?}");
 }

@@ -63,7 +63,9 @@ pub struct TuningSettings {
 
 impl TuningSettings {
     /// The defaults at bandwidth ω: γ = 4, ε = 10⁻³, cap = ½ (the measured best on the UR5 and
-    /// Kinova at 1 kHz; the Panda needs γ = 1 to stay bounded, docs/adaptive-control.md).
+    /// Kinova at 1 kHz). On the Panda, Slotine–Li at these defaults is not bounded in every run;
+    /// the composite law's least squares over them at ω = 60 rad/s is
+    /// (docs/adaptive-control.md).
     pub fn at_bandwidth(bandwidth: f64) -> Self {
         Self {
             bandwidth,
