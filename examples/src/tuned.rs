@@ -165,7 +165,8 @@ where
     };
     let gains = Gains::decoupled(bandwidth, 1.0).map_err(|e| e.to_string())?;
     let reference = JointTrajectory(move |t| trajectory.sample(t));
-    let ct = ComputedTorque::new(model.clone(), gains, case.lambda_hat0).map_err(|e| e.to_string())?;
+    let ct =
+        ComputedTorque::new(model.clone(), gains, case.lambda_hat0).map_err(|e| e.to_string())?;
     let mut ct = Controller::new(ct, reference)
         .sampled(h)
         .map_err(|e| e.to_string())?;
