@@ -2,9 +2,11 @@
 //!
 //! `cargo run --release --example paper [-- --out DIR]` writes adaptive.csv, nonadaptive.csv and
 //! SVG figures (fig3–fig6, lambda.svg, error.svg) to DIR (default out/paper) and prints a table
-//! of metrics.
+//! of metrics. The sampled runs evaluate the held torque at the predicted midpoint of each
+//! period (the default); one row shows the torque evaluated at the sample instead.
 
-use dynreg::control::nam::{AdaptationForm, DiscreteUpdate};
+use dynreg::control::law::Discretization;
+use dynreg::control::nam::{AdaptationForm, DiscreteUpdate, EvaluationPoint};
 use dynreg::sim::{self, Run};
 use dynreg_examples::svg::{self, Plot, Series};
 use dynreg_examples::{metrics_header, metrics_row, scenario};
@@ -98,6 +100,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scenario::adaptive_sampled(scenario::KAPPA, 1e-3, DiscreteUpdate::Implicit, &config)?;
     let sampled_5ms =
         scenario::adaptive_sampled(scenario::KAPPA, 5e-3, DiscreteUpdate::Implicit, &config)?;
+    // The torque evaluated at the sample and held, as the sampled law was first written.
+    let mut at_sample = scenario::paper_config(scenario::KAPPA, AdaptationForm::Direct);
+    at_sample.evaluation_point = EvaluationPoint::Sample;
+    let sampled_1ms_at_sample =
+        scenario::sampled(at_sample, 1e-3, Discretization::SampledLoop, &config)?;
     let (euler_5ms, euler_label) = forward_euler_5ms(&config)?;
 
     scenario::write_csv(&dir.join("adaptive.csv"), &adaptive)?;
@@ -202,6 +209,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ("non-adaptive (computed torque)", &baseline),
         ("adaptive sampled 1 ms, implicit", &sampled_1ms),
         ("adaptive sampled 5 ms, implicit", &sampled_5ms),
+        ("sampled 1 ms, torque at the sample", &sampled_1ms_at_sample),
         (euler_label.as_str(), &euler_5ms),
     ];
     for (label, run) in runs {

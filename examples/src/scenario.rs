@@ -5,7 +5,7 @@
 use crate::lambda_by_name;
 use dynreg::control::computed_torque::ComputedTorque;
 use dynreg::control::gains::Gains;
-use dynreg::control::law::Controller;
+use dynreg::control::law::{Controller, Discretization};
 use dynreg::control::nam::{AdaptationForm, DiscreteUpdate, Nam, NamConfig};
 use dynreg::control::reference::{ExternalInput, TaskSelection};
 use dynreg::control::robust::{Modifications, ParameterBox};
@@ -160,7 +160,8 @@ pub fn nonadaptive(config: &SimConfig<2>) -> Result<Run<2, 2>, SimError> {
     sim::run_continuous(&paper_plant(), &mut ct, &q0(), &Vector::zeros(), config)
 }
 
-/// The adaptive law sampled at period `h` with adaptation gain `kappa`.
+/// The adaptive law sampled at period `h` with adaptation gain `kappa` (the torque at the
+/// predicted midpoint of each period, the default).
 pub fn adaptive_sampled(
     kappa: f64,
     h: f64,
@@ -169,9 +170,20 @@ pub fn adaptive_sampled(
 ) -> Result<Run<2, 2>, SimError> {
     let mut cfg = paper_config(kappa, AdaptationForm::Direct);
     cfg.update = update;
+    sampled(cfg, h, Discretization::SampledLoop, config)
+}
+
+/// The paper's plant and reference with Nam's law of configuration `cfg` sampled at period `h`
+/// with its filters discretized by `discretization`.
+pub fn sampled(
+    cfg: NamConfig<2, 2>,
+    h: f64,
+    discretization: Discretization,
+    config: &SimConfig<2>,
+) -> Result<Run<2, 2>, SimError> {
     let nam = Nam::new(Planar2, cfg).expect("valid configuration");
     let mut sampled = Controller::new(nam, paper_reference())
-        .sampled(h)
+        .sampled_with(h, discretization)
         .expect("valid period");
     sim::run_sampled(
         &paper_plant(),

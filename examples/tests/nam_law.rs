@@ -215,11 +215,13 @@ fn gains_other_than_the_papers_work_too() {
 }
 
 /// The sampled law on the sampled perturbed linear model: the double integrator under a
-/// zero-order hold with acceleration u_k + Ψ̄_k(λ̂_k − λ), u_k = K x_k + v_k. There the
-/// sampled-loop filters are exact, so ξ_k = H_k Δλ_k and the implicit update contracts ‖Δλ‖ at
-/// every step for any κh, while forward Euler at κh = 5 diverges.
+/// zero-order hold with acceleration u_k + Ψ̄_k(λ̂_k − λ), u_k = K x_k + v_k, Ψ̄_k evaluated where
+/// the law evaluates it (`point`). There the sampled-loop filters are exact, so ξ_k = H_k Δλ_k
+/// and the implicit update contracts ‖Δλ‖ at every step for any κh, while forward Euler at
+/// κh = 5 diverges.
 fn sampled_linear_model(
     update: dynreg::control::nam::DiscreteUpdate,
+    point: dynreg::control::nam::EvaluationPoint,
     kappa: f64,
     h: f64,
 ) -> Vec<f64> {
@@ -228,6 +230,7 @@ fn sampled_linear_model(
     let gains = scenario::paper_gains();
     let mut cfg = NamConfig::new(gains, kappa, scenario::paper_initial());
     cfg.update = update;
+    cfg.evaluation_point = point;
     let nam = Nam::new(Planar2, cfg).unwrap();
     let mut sampled = Controller::new(nam, scenario::paper_reference())
         .sampled(h)
@@ -244,8 +247,12 @@ fn sampled_linear_model(
             break;
         }
         let u = gains.feedback(&q, &qd) + scenario::v_ext(t);
-        let d = Planar2.mass_matrix(&q, &lambda);
-        let psi = d.cholesky().unwrap().solve(&Planar2.regressor(&q, &qd, &u));
+        let (qe, qde) = point.state(&q, &qd, &u, h);
+        let d = Planar2.mass_matrix(&qe, &lambda);
+        let psi = d
+            .cholesky()
+            .unwrap()
+            .solve(&Planar2.regressor(&qe, &qde, &u));
         let a = u + psi * (lambda - truth);
         q += qd * h + a * (0.5 * h * h);
         qd += a * h;
@@ -256,22 +263,27 @@ fn sampled_linear_model(
 
 #[test]
 fn sampled_law_on_the_sampled_linear_model_is_stable_for_large_kappa_h() {
-    use dynreg::control::nam::DiscreteUpdate;
-    for (kappa, h) in [(1000.0, 5e-3), (1000.0, 2e-2), (50.0, 1e-3)] {
-        let errors = sampled_linear_model(DiscreteUpdate::Implicit, kappa, h);
-        for pair in errors.windows(2) {
-            assert!(pair[1] <= pair[0] + 1e-9, "κ {kappa}, h {h}: {pair:?}");
+    use dynreg::control::nam::{DiscreteUpdate, EvaluationPoint};
+    for point in [EvaluationPoint::Sample, EvaluationPoint::PredictedMidpoint] {
+        for (kappa, h) in [(1000.0, 5e-3), (1000.0, 2e-2), (50.0, 1e-3)] {
+            let errors = sampled_linear_model(DiscreteUpdate::Implicit, point, kappa, h);
+            for pair in errors.windows(2) {
+                assert!(
+                    pair[1] <= pair[0] + 1e-9,
+                    "{point:?}, κ {kappa}, h {h}: {pair:?}"
+                );
+            }
+            assert!(
+                *errors.last().unwrap() < 0.1 * errors[0],
+                "{point:?}, κ {kappa}, h {h}: {:?}",
+                errors.last()
+            );
         }
+        let euler = sampled_linear_model(DiscreteUpdate::ForwardEuler, point, 1000.0, 5e-3);
+        let worst = euler.iter().fold(0.0_f64, |m, e| m.max(*e));
         assert!(
-            *errors.last().unwrap() < 0.1 * errors[0],
-            "κ {kappa}, h {h}: {:?}",
-            errors.last()
+            worst > 10.0 * euler[0],
+            "{point:?}: forward Euler at κh = 5 stayed within {worst}"
         );
     }
-    let euler = sampled_linear_model(DiscreteUpdate::ForwardEuler, 1000.0, 5e-3);
-    let worst = euler.iter().fold(0.0_f64, |m, e| m.max(*e));
-    assert!(
-        worst > 10.0 * euler[0],
-        "forward Euler at κh = 5 stayed within {worst}"
-    );
 }

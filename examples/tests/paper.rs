@@ -1,6 +1,7 @@
 //! The paper's claims (its §5), pinned with numbers on the generated planar2 model.
 
-use dynreg::control::nam::{AdaptationForm, DiscreteUpdate};
+use dynreg::control::law::Discretization;
+use dynreg::control::nam::{AdaptationForm, DiscreteUpdate, EvaluationPoint};
 use dynreg::sim::{self, Run};
 use dynreg_examples::scenario;
 
@@ -137,6 +138,85 @@ fn forward_euler_diverges_at_5_ms_where_the_implicit_update_converges() {
     assert!(implicit.records.iter().all(|r| r.status.is_ok()));
 }
 
+/// The paper's run sampled at period `h` with the torque evaluated at `point`; `known` starts
+/// λ̂ at the truth with adaptation off, which leaves only the plant between samples.
+fn sampled_at(h: f64, point: EvaluationPoint, known: bool) -> Run<2, 2> {
+    let truth = scenario::paper_truth();
+    let mut cfg = scenario::paper_config(if known { 0.0 } else { 1000.0 }, AdaptationForm::Direct);
+    if known {
+        cfg.lambda_hat0 = truth;
+        cfg.fallback_lambda = truth;
+    }
+    cfg.evaluation_point = point;
+    scenario::sampled(
+        cfg,
+        h,
+        Discretization::SampledLoop,
+        &scenario::paper_sim_config(),
+    )
+    .unwrap()
+}
+
+fn late_rms(run: &Run<2, 2>) -> f64 {
+    sim::window(&run.records, 15.0, 20.0, None).task_rms
+}
+
+/// The claim of docs/paper.md §8.4: at 1 kHz the sampled law comes within 2e-4 m RMS of the
+/// model trajectory over 15–20 s and within 1e-2 of λ; the law as it was (torque evaluated at
+/// the sample and held) kept 1.5e-3 m and 8.4e-2.
+#[test]
+fn sampled_at_1_khz_comes_close_to_continuous_time() {
+    let run = scenario::adaptive_sampled(
+        1000.0,
+        1e-3,
+        DiscreteUpdate::Implicit,
+        &scenario::paper_sim_config(),
+    )
+    .unwrap();
+    let rms = late_rms(&run);
+    let last = run.records.last().unwrap();
+    let parameter_error = (last.lambda_hat - scenario::paper_truth()).norm();
+    assert!(rms <= 2e-4, "RMS ‖z − r‖ over 15–20 s = {rms}");
+    assert!(parameter_error < 1e-2, "‖λ̂(20) − λ‖ = {parameter_error}");
+    assert!(run.records.iter().all(|r| r.status.is_ok()));
+}
+
+/// With λ known and adaptation off, what remains is the plant between samples. A torque
+/// evaluated at the sample and held misses the acceleration the sampled-loop filters assume by
+/// half a period of its drift: 8.5e-4 m RMS at 1 ms, first order in h. Evaluated at the
+/// predicted midpoint the error is second order: 3.2e-7 m at 1 ms, a quarter at half the
+/// period.
+#[test]
+fn the_held_torque_at_the_sample_is_the_sampled_error_and_the_midpoint_removes_it() {
+    let at_sample = late_rms(&sampled_at(1e-3, EvaluationPoint::Sample, true));
+    assert!(at_sample > 5e-4, "torque at the sample: {at_sample}");
+    let midpoint: Vec<f64> = [2e-3, 1e-3]
+        .map(|h| late_rms(&sampled_at(h, EvaluationPoint::PredictedMidpoint, true)))
+        .to_vec();
+    assert!(midpoint[1] < 1e-6, "torque at the midpoint: {midpoint:?}");
+    assert!(
+        midpoint[1] < 0.3 * midpoint[0],
+        "not second order: {midpoint:?}"
+    );
+}
+
+/// The adaptive law keeps the second order: halving h quarters the residual (first order would
+/// halve it), and λ̂(20) approaches λ as fast.
+#[test]
+fn sampled_adaptive_law_is_second_order_in_h() {
+    let truth = scenario::paper_truth();
+    let runs = [2e-3, 1e-3].map(|h| sampled_at(h, EvaluationPoint::PredictedMidpoint, false));
+    let rms = runs.each_ref().map(late_rms);
+    let parameter_error = runs
+        .each_ref()
+        .map(|r| (r.records.last().unwrap().lambda_hat - truth).norm());
+    assert!(rms[1] < 0.3 * rms[0], "{rms:?}");
+    assert!(
+        parameter_error[1] < 0.3 * parameter_error[0],
+        "{parameter_error:?}"
+    );
+}
+
 #[test]
 fn sampled_controller_approaches_the_continuous_one_as_h_shrinks() {
     let config = scenario::paper_sim_config();
@@ -147,7 +227,8 @@ fn sampled_controller_approaches_the_continuous_one_as_h_shrinks() {
         errors.push(sim::window(&run.records, 15.0, 20.0, None).task_rms);
         assert!((run.records.last().unwrap().lambda_hat - truth).norm() < 0.5);
     }
-    // First order in h: halving h roughly halves the residual error.
+    // Halving h at least nearly halves the residual error (with the torque at the predicted
+    // midpoint it quarters it: see `sampled_adaptive_law_is_second_order_in_h`).
     for pair in errors.windows(2) {
         assert!(pair[1] < 0.7 * pair[0], "{errors:?}");
     }

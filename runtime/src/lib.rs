@@ -59,7 +59,7 @@ pub use nalgebra;
 pub use control::composite::{Composite, CompositeConfig, Estimator};
 pub use control::computed_torque::ComputedTorque;
 pub use control::law::{ContinuousLaw, Controller, Discretization, LawState, Sampled, SampledLaw};
-pub use control::nam::{AdaptationForm, DiscreteUpdate, Nam, NamConfig};
+pub use control::nam::{AdaptationForm, DiscreteUpdate, EvaluationPoint, Nam, NamConfig};
 pub use control::slotine_li::{SlotineLi, SlotineLiConfig};
 pub use control::{ContinuousController, SampledController};
 

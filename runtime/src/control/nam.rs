@@ -20,7 +20,8 @@
 //! [`Nam`] plugs into the shell of [`law`](crate::control::law): `Controller::new(nam,
 //! reference)` runs it in continuous time (state and state derivative integrated with the
 //! plant), `.sampled(h)` at a fixed period (the filters advance by their exact discretization,
-//! λ̂ by the configured [`DiscreteUpdate`]; see [`NamDiscrete`] for the order of a sample).
+//! λ̂ by the configured [`DiscreteUpdate`], the held torque is evaluated at the
+//! [`EvaluationPoint`]; see [`NamDiscrete`] for the order of a sample).
 //!
 //! [`Modifications`] (projection, σ-modification, dead zone, saturation) act on the rate
 //! (continuous) or the new estimate (sampled); [`Modifications::none`] leaves the law exactly as
@@ -30,7 +31,7 @@
 //! `min_pivot_ratio` × its largest diagonal entry): [`Status::mass_matrix_fallback`] is set,
 //! adaptation is held (dλ̂/dt = 0, or the sampled update is refused), and D, C, g and Ψ̄ are
 //! evaluated at a physical parameter set instead — continuous time: `fallback_lambda`; sampled:
-//! the last λ̂ whose D̂ factored at the measured q (initially `fallback_lambda`). The torque is then
+//! the last λ̂ whose D̂ factored at the evaluation point (initially `fallback_lambda`). The torque is then
 //! that of computed torque at those parameters: finite and bounded. A non-finite measurement gives
 //! zero torque with [`Status::input_not_finite`] and leaves the state unchanged.
 //!
@@ -93,11 +94,51 @@ pub struct NamConfig<const N: usize, const P: usize> {
     /// Robust modifications of the update and the torque; [`Modifications::none`] is the paper's
     /// law.
     pub modifications: Modifications<N, P>,
+    /// Where the sampled law evaluates the torque and Ψ̄ it holds over a period.
+    pub evaluation_point: EvaluationPoint,
+}
+
+/// The state at which the sampled law evaluates the torque and Ψ̄ that it holds over
+/// [t_k, t_k + h). The feedback u_k = K x_k + v_k is always formed at the sample, as the
+/// sampled-loop filters assume.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EvaluationPoint {
+    /// At the measured (q_k, q̇_k). The held torque is then right only at t_k: the plant's
+    /// mean acceleration over the period misses u_k by O(h) (half a period of its drift), which
+    /// the filters do not model and the adaptation reads as a parameter error. On the paper's
+    /// example at 1 ms: 1.5e-3 m RMS and λ̂ off by 0.084.
+    Sample,
+    /// At the middle of the period, predicted with the commanded acceleration:
+    /// q_m = q_k + (h/2) q̇_k + (h²/8) u_k, q̇_m = q̇_k + (h/2) u_k. The acceleration is then
+    /// u_k (+ Ψ̄Δλ) at the midpoint and, by the midpoint rule, the plant's state at t_k + h is
+    /// the sampled loop's to O(h³) per period: the residual is O(h²) (4.3e-7 m at 1 ms on the
+    /// paper's example, λ̂ within 8.4e-5).
+    PredictedMidpoint,
+}
+
+impl EvaluationPoint {
+    /// The state (q, q̇) at which the torque and Ψ̄ are evaluated for the sample (q, q̇) at period
+    /// h with the commanded acceleration u.
+    pub fn state<const N: usize>(
+        self,
+        q: &Vector<N>,
+        qd: &Vector<N>,
+        u: &Vector<N>,
+        h: f64,
+    ) -> (Vector<N>, Vector<N>) {
+        match self {
+            EvaluationPoint::Sample => (*q, *qd),
+            EvaluationPoint::PredictedMidpoint => {
+                (q + qd * (0.5 * h) + u * (0.125 * h * h), qd + u * (0.5 * h))
+            }
+        }
+    }
 }
 
 impl<const N: usize, const P: usize> NamConfig<N, P> {
     /// The paper's law: δ0 = 1e-3, the direct form, fallback λ̂(0), pivot ratio 1e-9, the
-    /// implicit sampled update, no modifications.
+    /// implicit sampled update, no modifications; sampled, the torque at the predicted midpoint
+    /// of each period.
     pub fn new(gains: Gains<N>, kappa: f64, lambda_hat0: Vector<P>) -> Self {
         Self {
             gains,
@@ -109,6 +150,7 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
             min_pivot_ratio: 1e-9,
             update: DiscreteUpdate::Implicit,
             modifications: Modifications::none(),
+            evaluation_point: EvaluationPoint::PredictedMidpoint,
         }
     }
 
@@ -584,12 +626,13 @@ where
 /// samples.
 ///
 /// At each sample t_k: ξ(t_k) is formed with the reference read once, λ̂ advanced by the
-/// [`DiscreteUpdate`] (then by the modifications), the torque computed with the new λ̂, and the
-/// filters advanced to t_k + h by their exact discretization ([`Discretization`]) with Ψ̄(t_k)
-/// held. In the paper's reference form q_d is the discretized filter's response to v, so it is
-/// the model trajectory of the sampled loop. R is formed directly as (HHᵀ + δ0 I)⁻¹ (the Riccati
-/// form is a continuous-time device). If D̂ at the new λ̂ fails to factor, the update is refused
-/// (λ̂ kept) and the status says so.
+/// [`DiscreteUpdate`] (then by the modifications), u_k = K x_k + v_k, the torque and Ψ̄ computed
+/// with the new λ̂ at the [`EvaluationPoint`] (default: the predicted midpoint of the period),
+/// and the filters advanced to t_k + h by their exact discretization ([`Discretization`]) with
+/// that Ψ̄ held. In the paper's reference form q_d is the discretized filter's response to v, so
+/// it is the model trajectory of the sampled loop. R is formed directly as (HHᵀ + δ0 I)⁻¹ (the
+/// Riccati form is a continuous-time device). If D̂ at the new λ̂ fails to factor at the
+/// evaluation point, the update is refused (λ̂ kept) and the status says so.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NamDiscrete<const N: usize, const P: usize> {
     filter: DiscreteFilter<N>,
@@ -603,7 +646,7 @@ impl<const N: usize, const P: usize> NamDiscrete<N, P> {
         &self.filter
     }
 
-    /// The last λ̂ whose D̂ factored at the measured q (the sampled fallback).
+    /// The last λ̂ whose D̂ factored at the evaluation point (the sampled fallback).
     pub fn last_valid(&self) -> &Vector<P> {
         &self.last_valid
     }
@@ -671,11 +714,12 @@ where
             };
         }
         let u = cfg.gains.feedback(q, qd) + desired.v;
+        let (q_eval, qd_eval) = cfg.evaluation_point.state(q, qd, &u, h);
         let last_valid = discrete.last_valid;
         let mut psi = Matrix::zeros();
         let terms = self.torque_and_regressor(
-            q,
-            qd,
+            &q_eval,
+            &qd_eval,
             &u,
             &[&candidate, &previous, &last_valid],
             &mut status,
@@ -737,6 +781,22 @@ fn regularized_gram<const N: usize, const P: usize>(h: &Matrix<N, P>, delta0: f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The predicted midpoint is exact for motion at the commanded acceleration.
+    #[test]
+    fn predicted_midpoint_is_exact_at_constant_acceleration() {
+        let (q, qd, u) = (
+            Vector::<2>::new(0.3, -1.1),
+            Vector::<2>::new(2.0, 0.5),
+            Vector::<2>::new(-4.0, 7.0),
+        );
+        let h = 0.01;
+        let (qm, qdm) = EvaluationPoint::PredictedMidpoint.state(&q, &qd, &u, h);
+        let t = h / 2.0;
+        assert!((qm - (q + qd * t + u * (t * t / 2.0))).norm() < 1e-15);
+        assert!((qdm - (qd + u * t)).norm() < 1e-15);
+        assert_eq!(EvaluationPoint::Sample.state(&q, &qd, &u, h), (q, qd));
+    }
 
     /// The N×N form of the implicit step equals the P×P system it replaces.
     #[test]
