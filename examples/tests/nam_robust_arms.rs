@@ -1,0 +1,55 @@
+//! Nam's law with the robust modifications stays bounded on the arms it is measured bounded on
+//! (a short version of `cargo run --release --example nam_arms`): two runs each of the tuned
+//! sweep's cases (±30 % on λ̂(0), a 2 kg payload in the plant only, ±0.2 rad offsets, 20 s at
+//! 1 kHz) on the UR5 and the Kinova arm.
+
+use dynreg::Manipulator;
+use dynreg::sim::Plant;
+use dynreg_examples::compare::{Law, Tuning, profile, run_law};
+use dynreg_examples::tuned::{self, SweepSettings};
+use dynreg_robots::kinova::Kinova;
+use dynreg_robots::ur5::Ur5;
+
+fn assert_bounded<M, const N: usize, const P: usize>(model: &M, runs: usize, final_bound: f64)
+where
+    M: Manipulator<N, P> + Clone + Send + Sync + 'static,
+{
+    let settings = SweepSettings::default();
+    let tuning = Tuning::for_model::<M, N, P>();
+    let plant = Plant::new(model.clone(), profile::payload_truth(model));
+    for i in 0..runs {
+        let case = tuned::sweep_case(model, &settings, i);
+        let trace = run_law(Law::NamRobust, model, &plant, &case, &tuning, false)
+            .unwrap_or_else(|e| panic!("{} run {i}: {e}", M::NAME));
+        assert!(trace.diverged_at.is_none(), "{} run {i} ran away", M::NAME);
+        for s in &trace.samples {
+            assert!(
+                s.q.iter().chain(s.torque.iter()).all(|x| x.is_finite()),
+                "{} run {i} at t = {}",
+                M::NAME,
+                s.t
+            );
+            let e = (s.q - s.q_desired).norm();
+            assert!(
+                e < settings.bound,
+                "{} run {i}: ‖q − q_d‖ = {e} at t = {}",
+                M::NAME,
+                s.t
+            );
+        }
+        let last = tuned::final_rms(&trace, settings.window);
+        assert!(last < final_bound, "{} run {i}: final RMS {last}", M::NAME);
+    }
+}
+
+#[test]
+fn nam_robust_is_bounded_and_settles_on_the_ur5() {
+    // Measured: final RMS 6.6e-4 and 2.0e-3 rad in runs 0 and 1.
+    assert_bounded(&Ur5, 2, 5e-3);
+}
+
+#[test]
+fn nam_robust_is_bounded_and_settles_on_the_kinova_arm() {
+    // Measured: final RMS 1.4e-4 rad in runs 0 and 1.
+    assert_bounded(&Kinova, 2, 5e-4);
+}
