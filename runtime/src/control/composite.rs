@@ -164,45 +164,7 @@ impl<const N: usize, const P: usize> LawState<N> for CompositeState<N, P> {
     /// [`LEN_LEAST_SQUARES`](CompositeState::LEN_LEAST_SQUARES).
     const LEN: usize = Self::LEN_LEAST_SQUARES;
 
-    fn write(&self, out: &mut [f64]) {
-        ctl::pack(
-            out,
-            &[
-                self.lambda_hat.as_slice(),
-                self.ref_q.as_slice(),
-                self.ref_v.as_slice(),
-                self.momentum_regressor.as_slice(),
-                self.momentum_known.as_slice(),
-                self.rest_regressor.as_slice(),
-                self.rest_known.as_slice(),
-                self.torque.as_slice(),
-                self.gain.as_slice(),
-            ],
-        );
-    }
-
-    fn read(flat: &[f64]) -> Self {
-        let mut s = Self::zeros();
-        let mut it = flat.iter();
-        ctl::unpack(&mut s.lambda_hat, &mut it);
-        ctl::unpack(&mut s.ref_q, &mut it);
-        ctl::unpack(&mut s.ref_v, &mut it);
-        ctl::unpack(&mut s.momentum_regressor, &mut it);
-        ctl::unpack(&mut s.momentum_known, &mut it);
-        ctl::unpack(&mut s.rest_regressor, &mut it);
-        ctl::unpack(&mut s.rest_known, &mut it);
-        ctl::unpack(&mut s.torque, &mut it);
-        ctl::unpack(&mut s.gain, &mut it);
-        s
-    }
-
-    fn reference(&self) -> (&Vector<N>, &Vector<N>) {
-        (&self.ref_q, &self.ref_v)
-    }
-
-    fn reference_mut(&mut self) -> (&mut Vector<N>, &mut Vector<N>) {
-        (&mut self.ref_q, &mut self.ref_v)
-    }
+    ctl::flat_state!(Self::zeros(); lambda_hat, ref_q, ref_v, momentum_regressor, momentum_known, rest_regressor, rest_known, torque, gain);
 }
 
 /// The terms of the prediction equation at one (q, q̇).

@@ -93,25 +93,7 @@ impl<const N: usize> LawState<N> for ComputedTorqueState<N> {
     /// 2N.
     const LEN: usize = 2 * N;
 
-    fn write(&self, out: &mut [f64]) {
-        ctl::pack(out, &[self.ref_q.as_slice(), self.ref_v.as_slice()]);
-    }
-
-    fn read(flat: &[f64]) -> Self {
-        let mut s = Self::zeros();
-        let mut it = flat.iter();
-        ctl::unpack(&mut s.ref_q, &mut it);
-        ctl::unpack(&mut s.ref_v, &mut it);
-        s
-    }
-
-    fn reference(&self) -> (&Vector<N>, &Vector<N>) {
-        (&self.ref_q, &self.ref_v)
-    }
-
-    fn reference_mut(&mut self) -> (&mut Vector<N>, &mut Vector<N>) {
-        (&mut self.ref_q, &mut self.ref_v)
-    }
+    ctl::flat_state!(Self::zeros(); ref_q, ref_v);
 }
 
 impl<M, const N: usize, const P: usize> ContinuousLaw<N, P> for ComputedTorque<M, N, P>

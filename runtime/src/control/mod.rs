@@ -124,6 +124,33 @@ pub(crate) fn all_finite<const R: usize, const C: usize>(m: &Matrix<R, C>) -> bo
     m.iter().all(|x| x.is_finite())
 }
 
+/// The methods of a [`LawState`](law::LawState) impl whose flat form is the listed matrix fields
+/// in order (column-major each, written by [`pack`], read by [`unpack`] into the state `$zero`)
+/// and whose reference is `ref_q`, `ref_v`: one definition for every law's state.
+macro_rules! flat_state {
+    ($zero:expr; $($field:ident),+ $(,)?) => {
+        fn write(&self, out: &mut [f64]) {
+            $crate::control::pack(out, &[$(self.$field.as_slice()),+]);
+        }
+
+        fn read(flat: &[f64]) -> Self {
+            let mut s: Self = $zero;
+            let mut it = flat.iter();
+            $($crate::control::unpack(&mut s.$field, &mut it);)+
+            s
+        }
+
+        fn reference(&self) -> (&Vector<N>, &Vector<N>) {
+            (&self.ref_q, &self.ref_v)
+        }
+
+        fn reference_mut(&mut self) -> (&mut Vector<N>, &mut Vector<N>) {
+            (&mut self.ref_q, &mut self.ref_v)
+        }
+    };
+}
+pub(crate) use flat_state;
+
 /// Copies matrices into a flat state slice, column-major each, in order; stops at the slice end.
 pub(crate) fn pack(out: &mut [f64], parts: &[&[f64]]) {
     let mut slots = out.iter_mut();

@@ -253,50 +253,7 @@ impl<const N: usize, const P: usize> LawState<N> for NamState<N, P> {
     /// P + 2NP + 6N + N².
     const LEN: usize = P + 2 * N * P + 6 * N + N * N;
 
-    /// Writes the flat form (fields in declaration order, matrices column-major) into `out`;
-    /// writing stops at the end of `out`.
-    fn write(&self, out: &mut [f64]) {
-        ctl::pack(
-            out,
-            &[
-                self.lambda_hat.as_slice(),
-                self.chi_q.as_slice(),
-                self.chi_v.as_slice(),
-                self.chit_q.as_slice(),
-                self.chit_v.as_slice(),
-                self.free_q.as_slice(),
-                self.free_v.as_slice(),
-                self.ref_q.as_slice(),
-                self.ref_v.as_slice(),
-                self.r.as_slice(),
-            ],
-        );
-    }
-
-    /// Reads the flat form written by [`write`](Self::write); missing entries read as 0.
-    fn read(flat: &[f64]) -> Self {
-        let mut s = Self::zeros();
-        let mut it = flat.iter();
-        ctl::unpack(&mut s.lambda_hat, &mut it);
-        ctl::unpack(&mut s.chi_q, &mut it);
-        ctl::unpack(&mut s.chi_v, &mut it);
-        ctl::unpack(&mut s.chit_q, &mut it);
-        ctl::unpack(&mut s.chit_v, &mut it);
-        ctl::unpack(&mut s.free_q, &mut it);
-        ctl::unpack(&mut s.free_v, &mut it);
-        ctl::unpack(&mut s.ref_q, &mut it);
-        ctl::unpack(&mut s.ref_v, &mut it);
-        ctl::unpack(&mut s.r, &mut it);
-        s
-    }
-
-    fn reference(&self) -> (&Vector<N>, &Vector<N>) {
-        (&self.ref_q, &self.ref_v)
-    }
-
-    fn reference_mut(&mut self) -> (&mut Vector<N>, &mut Vector<N>) {
-        (&mut self.ref_q, &mut self.ref_v)
-    }
+    ctl::flat_state!(Self::zeros(); lambda_hat, chi_q, chi_v, chit_q, chit_v, free_q, free_v, ref_q, ref_v, r);
 }
 
 /// Everything one evaluation of the law produces.

@@ -116,33 +116,7 @@ impl<const N: usize, const P: usize> LawState<N> for SlotineLiState<N, P> {
     /// P + 2N.
     const LEN: usize = P + 2 * N;
 
-    fn write(&self, out: &mut [f64]) {
-        ctl::pack(
-            out,
-            &[
-                self.lambda_hat.as_slice(),
-                self.ref_q.as_slice(),
-                self.ref_v.as_slice(),
-            ],
-        );
-    }
-
-    fn read(flat: &[f64]) -> Self {
-        let mut s = Self::initial(&Vector::zeros());
-        let mut it = flat.iter();
-        ctl::unpack(&mut s.lambda_hat, &mut it);
-        ctl::unpack(&mut s.ref_q, &mut it);
-        ctl::unpack(&mut s.ref_v, &mut it);
-        s
-    }
-
-    fn reference(&self) -> (&Vector<N>, &Vector<N>) {
-        (&self.ref_q, &self.ref_v)
-    }
-
-    fn reference_mut(&mut self) -> (&mut Vector<N>, &mut Vector<N>) {
-        (&mut self.ref_q, &mut self.ref_v)
-    }
+    ctl::flat_state!(Self::initial(&Vector::zeros()); lambda_hat, ref_q, ref_v);
 }
 
 /// The sliding variables of one evaluation.
