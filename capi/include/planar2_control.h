@@ -42,7 +42,7 @@ int planar2_nam_step(planar2_nam *storage, double t, const double q[PLANAR2_DOF]
 int planar2_nam_lambda_hat(const planar2_nam *storage, double out[PLANAR2_NUM_PARAMS]);
 
 /* Slotine-Li: sliding gain Lambda, K_D, the diagonal gamma of Gamma. */
-#define PLANAR2_SLOTINE_LI_SIZE 1464
+#define PLANAR2_SLOTINE_LI_SIZE 1552
 #define PLANAR2_SLOTINE_LI_ALIGN 8
 typedef struct planar2_slotine_li {
     DYNREG_ALIGNAS(PLANAR2_SLOTINE_LI_ALIGN) unsigned char opaque[PLANAR2_SLOTINE_LI_SIZE];

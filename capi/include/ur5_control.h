@@ -42,7 +42,7 @@ int ur5_nam_step(ur5_nam *storage, double t, const double q[UR5_DOF], const doub
 int ur5_nam_lambda_hat(const ur5_nam *storage, double out[UR5_NUM_PARAMS]);
 
 /* Slotine-Li: sliding gain Lambda, K_D, the diagonal gamma of Gamma. */
-#define UR5_SLOTINE_LI_SIZE 6168
+#define UR5_SLOTINE_LI_SIZE 6432
 #define UR5_SLOTINE_LI_ALIGN 8
 typedef struct ur5_slotine_li {
     DYNREG_ALIGNAS(UR5_SLOTINE_LI_ALIGN) unsigned char opaque[UR5_SLOTINE_LI_SIZE];
