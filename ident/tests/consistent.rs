@@ -87,7 +87,7 @@ macro_rules! generated_model_is_consistent {
 #[test]
 fn every_generated_model_fits_inside_its_physical_set() {
     dynreg_robots::for_each_robot!(generated_model_is_consistent);
-    assert_eq!(CHECKED.load(std::sync::atomic::Ordering::Relaxed), 12);
+    assert_eq!(CHECKED.load(std::sync::atomic::Ordering::Relaxed), 13);
 }
 
 /// The kinds of one standard body, for the runtime's check of that body alone.
