@@ -16,6 +16,7 @@ use dynreg::{
 use dynreg_robots::planar2::Planar2;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use tempfile::TempDir;
 
 const STEPS: usize = 3000;
 const PERIOD: f64 = 1e-3;
@@ -51,12 +52,14 @@ fn static_library() -> PathBuf {
         .unwrap_or_else(|| panic!("no libdynreg_capi-*.a in {}", deps.display()))
 }
 
-/// Compiles and links one example into a temporary folder; returns the executable.
-fn build(source: &str, compiler_var: &str, default: &str, std: &str) -> PathBuf {
+/// Compiles and links one example into a temporary folder (removed when the returned guard
+/// drops, pass or fail); returns the folder and the executable.
+fn build(source: &str, compiler_var: &str, default: &str, std: &str) -> (TempDir, PathBuf) {
     let compiler = std::env::var(compiler_var).unwrap_or_else(|_| default.to_string());
-    let out_dir = std::env::temp_dir().join(format!("dynreg-capi-{}", std::process::id()));
-    std::fs::create_dir_all(&out_dir).expect("a temporary folder");
-    let exe = out_dir.join(Path::new(source).file_stem().expect("a file name"));
+    let out_dir = tempfile::tempdir().expect("a temporary folder");
+    let exe = out_dir
+        .path()
+        .join(Path::new(source).file_stem().expect("a file name"));
     let root = repo();
     let output = Command::new(&compiler)
         .arg(format!("-std={std}"))
@@ -77,7 +80,7 @@ fn build(source: &str, compiler_var: &str, default: &str, std: &str) -> PathBuf 
         "{compiler} {source} failed:\n{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    exe
+    (out_dir, exe)
 }
 
 /// One printed step.
@@ -228,16 +231,15 @@ fn assert_matches_rust(name: &str, law: &str, run: &Run) {
 
 #[test]
 fn the_c_loop_computes_the_torques_of_the_rust_api() {
-    let exe = build("planar2_loop.c", "CC", "cc", "c11");
+    let (_scratch, exe) = build("planar2_loop.c", "CC", "cc", "c11");
     for law in ["nam", "slotine_li"] {
         assert_matches_rust("planar2_loop.c", law, &run(&exe, law));
     }
-    let _ = std::fs::remove_file(&exe);
 }
 
 #[test]
 fn the_cpp_controller_computes_the_torques_of_the_rust_api() {
-    let exe = build("controller_host.cpp", "CXX", "c++", "c++17");
+    let (_scratch, exe) = build("controller_host.cpp", "CXX", "c++", "c++17");
     for law in ["nam", "slotine_li"] {
         let run = run(&exe, law);
         assert_matches_rust("controller_host.cpp", law, &run);
@@ -258,13 +260,13 @@ fn the_cpp_controller_computes_the_torques_of_the_rust_api() {
 #[test]
 fn hostile_names_reach_c_as_the_same_bytes() {
     let spec = repo().join("tests/specs/hostile/robot.toml");
-    let out_dir = std::env::temp_dir().join(format!("dynreg-capi-hostile-{}", std::process::id()));
-    std::fs::create_dir_all(&out_dir).expect("a temporary folder");
+    let scratch = tempfile::tempdir().expect("a temporary folder");
+    let out_dir = scratch.path();
     dynreg_codegen::Builder::new()
         .spec(&spec)
         .c_abi(true)
         .f32(false)
-        .out_dir(&out_dir)
+        .out_dir(out_dir)
         .quiet()
         .generate()
         .unwrap_or_else(|e| panic!("{e}"));
@@ -284,7 +286,7 @@ fn hostile_names_reach_c_as_the_same_bytes() {
     let output = Command::new(&compiler)
         .args(["-std=c11", "-Wall", "-Wextra", "-Werror", "-pedantic"])
         .arg("-I")
-        .arg(&out_dir)
+        .arg(out_dir)
         .arg(&program)
         .arg("-o")
         .arg(&exe)
@@ -296,7 +298,6 @@ fn hostile_names_reach_c_as_the_same_bytes() {
         String::from_utf8_lossy(&output.stderr)
     );
     let printed = Command::new(&exe).output().expect("runs").stdout;
-    let _ = std::fs::remove_dir_all(&out_dir);
     let (parsed, model) = dynreg_codegen::Spec::load(&spec).unwrap_or_else(|e| panic!("{e}"));
     let derived = dynreg_codegen::derive_model(&model, &parsed).unwrap_or_else(|e| panic!("{e}"));
     let mut expected = Vec::new();

@@ -41,18 +41,17 @@ fn check(file: &str, fresh: &str) -> Option<String> {
 }
 
 fn model_header(name: &str) -> String {
-    let out = std::env::temp_dir().join(format!("dynreg-capi-headers-{}", std::process::id()));
-    std::fs::create_dir_all(&out).expect("a temporary folder");
+    let scratch = tempfile::tempdir().expect("a temporary folder");
+    let out = scratch.path();
     let generated = dynreg_codegen::Builder::new()
         .spec(repo().join("robots").join(name).join("robot.toml"))
         .c_abi(true)
         .f32(false)
-        .out_dir(&out)
+        .out_dir(out)
         .quiet()
         .generate()
         .unwrap_or_else(|e| panic!("{e}"));
     let written = std::fs::read_to_string(out.join(format!("{name}.h"))).expect("NAME.h written");
-    let _ = std::fs::remove_dir_all(&out);
     let header = generated[0].c_header.clone().expect("a C header");
     assert_eq!(written, header, "Builder writes the header it returns");
     header

@@ -321,9 +321,8 @@ fn torture_trees() {
         let model = parse_urdf(&urdf, "torture.urdf").unwrap_or_else(|e| panic!("{e}\n{urdf}"));
         let text = "urdf = \"torture.urdf\"\ntip = \"l0\"\nstandard_bodies = true\n\
                     [[joint]]\nname = \"j1\"\nuncertain = [\"viscous\", \"coulomb\", \"armature\"]\n";
-        let dir =
-            std::env::temp_dir().join(format!("dynreg-base-torture-{}-{case}", std::process::id()));
-        std::fs::create_dir_all(&dir).expect("temp dir");
+        let scratch = tempfile::tempdir().expect("temp dir");
+        let dir = scratch.path();
         std::fs::write(dir.join("torture.urdf"), &urdf).expect("write");
         let spec = Spec::parse(text, &dir.join("robot.toml"), &model)
             .unwrap_or_else(|e| panic!("{e}\n{urdf}"));
@@ -333,7 +332,6 @@ fn torture_trees() {
             &spec,
             5 + case as u64,
         );
-        let _ = std::fs::remove_dir_all(&dir);
         assert!(
             bp.b() < bp.p_full(),
             "torture {case}: some parameters regroup"

@@ -13,13 +13,28 @@ fn urdf(name: &str) -> PathBuf {
     Path::new(REPO).join("robots").join(name).join("robot.urdf")
 }
 
-/// A file with `contents` in a directory of this test's own.
-fn temp_file(test: &str, contents: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dynreg-eval-{}-{test}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("points.json");
+/// `points.json` holding `contents` in a temporary folder of its own.
+struct Points {
+    path: PathBuf,
+    // Removes the folder when the file is no longer used, pass or fail.
+    _dir: tempfile::TempDir,
+}
+
+impl std::ops::Deref for Points {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.path
+    }
+}
+
+fn temp_file(test: &str, contents: &str) -> Points {
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("dynreg-eval-{test}-"))
+        .tempdir()
+        .unwrap();
+    let path = dir.path().join("points.json");
     std::fs::write(&path, contents).unwrap();
-    path
+    Points { path, _dir: dir }
 }
 
 fn eval(args: &[&str]) -> Output {

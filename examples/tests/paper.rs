@@ -236,10 +236,9 @@ fn sampled_controller_approaches_the_continuous_one_as_h_shrinks() {
 
 #[test]
 fn csv_has_the_documented_columns_every_centisecond() {
-    let dir = std::env::temp_dir().join(format!("dynreg-paper-csv-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = tempfile::tempdir().unwrap();
     let run = adaptive(AdaptationForm::Direct);
-    let path = dir.join("adaptive.csv");
+    let path = dir.path().join("adaptive.csv");
     scenario::write_csv(&path, &run).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     let mut lines = text.lines();
@@ -257,7 +256,6 @@ fn csv_has_the_documented_columns_every_centisecond() {
         let err = ((row[5] - row[7]).powi(2) + (row[6] - row[8]).powi(2)).sqrt();
         assert!((err - row[11]).abs() < 1e-9);
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -10,14 +10,8 @@ use dynreg_codegen::{Spec, derive};
 use dynreg_ident::cli::{ParamsFile, read_coefficients};
 use dynreg_ident::study::{SensorNoise, exact, measured};
 use dynreg_ident::{Model, Samples, SpecModel, consistent};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
-
-fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("dynreg-ident-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 fn run(args: &[&str], cwd: &Path) -> (bool, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_dynreg-ident"))
@@ -56,7 +50,8 @@ fn write_log(path: &Path, s: &Samples) {
 
 #[test]
 fn excite_estimate_validate_export() {
-    let d = dir();
+    let scratch = tempfile::tempdir().unwrap();
+    let d = scratch.path().to_path_buf();
     let urdf = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../robots/ur5/robot.urdf")
         .canonicalize()
@@ -252,5 +247,4 @@ fn excite_estimate_validate_export() {
         &d,
     );
     assert!(!ok && err.contains("no consistent parameters"), "{err}");
-    std::fs::remove_dir_all(&d).ok();
 }
