@@ -92,6 +92,7 @@ fn config(modified: bool) -> NamConfig<2, 2> {
     let mut cfg = NamConfig::new(gains(), 1000.0, Planar2.nominal());
     if modified {
         cfg.modifications = modifications();
+        cfg.gamma = dynreg::control::tuning::nam_metric::<Planar2, 2, 2>(&Planar2.nominal());
     }
     cfg
 }

@@ -14,8 +14,12 @@
 //!   u_eff − u = D̂⁻¹(τ_clipped − τ), which keeps that identity under saturation;
 //! - in the paper's form ([`Desired::Input`](crate::control::reference::Desired)) q_d = H_t(v)
 //!   is itself a filter state (2N);
-//! - ε = Hλ̂ − χ̃q, ξ = q − q_d + ε − x_f,q, and dλ̂/dt = −κ Hᵀ(HHᵀ + δ0 I)⁻¹ξ (3.10), or the
-//!   equivalent R-ODE (3.11)–(3.14) with R(0) = I/δ0 and Ṙ = −R(Φ + Φᵀ)R, Φ = χv Hᵀ.
+//! - ε = Hλ̂ − χ̃q, ξ = q − q_d + ε − x_f,q, and dλ̂/dt = −κ ΓHᵀ(HΓHᵀ + δ0 I)⁻¹ξ (3.10), or the
+//!   equivalent R-ODE (3.11)–(3.14) with R(0) = I/δ0 and Ṙ = −R(Φ + Φᵀ)R, Φ = χv ΓHᵀ.
+//!   Γ = diag([`NamConfig::gamma`]) is the metric of the parameter space: Γ = I is the paper's
+//!   law (the minimum-Euclidean-norm correction); Γᵢ = sᵢ² with sᵢ a parameter's magnitude is
+//!   the same law in the relative parameters λᵢ/sᵢ, which keeps a kg·m² inertia of 10⁻³ from
+//!   taking the correction a 4 kg mass should (see [`NamConfig::gamma`]).
 //!
 //! [`Nam`] plugs into the shell of [`law`](crate::control::law): `Controller::new(nam,
 //! reference)` runs it in continuous time (state and state derivative integrated with the
@@ -52,8 +56,8 @@ use crate::manipulator::{Manipulator, Matrix, Vector};
 pub enum AdaptationForm {
     /// (3.10): (HHᵀ + δ0 I)⁻¹ξ by a Cholesky solve at every evaluation.
     Direct,
-    /// (3.11)–(3.14): R = (HHᵀ + δ0 I)⁻¹ carried as a state, Ṙ = −R(Φ + Φᵀ)R, R(0) = I/δ0,
-    /// Φ = χv Hᵀ.
+    /// (3.11)–(3.14): R = (HΓHᵀ + δ0 I)⁻¹ carried as a state, Ṙ = −R(Φ + Φᵀ)R, R(0) = I/δ0,
+    /// Φ = χv ΓHᵀ.
     Riccati,
 }
 
@@ -79,6 +83,12 @@ pub struct NamConfig<const N: usize, const P: usize> {
     pub gains: Gains<N>,
     /// Adaptation gain κ (1/s); 0 turns adaptation off.
     pub kappa: f64,
+    /// Diagonal of the metric Γ (P, each > 0; default all 1, the paper's law). The update is
+    /// Nam's law in μ = Γ^{-1/2}λ: with the Euclidean metric the correction of ξ goes to the
+    /// parameters whose columns of H are largest per unit, which on a 7-joint arm are the small
+    /// inertias of the distal links (a few 10⁻³ kg·m²); measured on the Panda they grew to 50×
+    /// their magnitude until the sampled update became unstable (docs/adaptive-control.md).
+    pub gamma: Vector<P>,
     /// Regularization δ0 of (HHᵀ + δ0 I)⁻¹.
     pub delta0: f64,
     /// λ̂(0) (P).
@@ -143,6 +153,7 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
         Self {
             gains,
             kappa,
+            gamma: Vector::repeat(1.0),
             delta0: 1e-3,
             lambda_hat0,
             form: AdaptationForm::Direct,
@@ -156,7 +167,9 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
 
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(self.kappa.is_finite() && self.kappa >= 0.0) {
+        if !(self.kappa.is_finite() && self.kappa >= 0.0)
+            || !self.gamma.iter().all(|g| g.is_finite() && *g > 0.0)
+        {
             return Err(ConfigError::AdaptationGain);
         }
         if !(self.delta0.is_finite() && self.delta0 > 0.0) {
@@ -199,7 +212,7 @@ pub struct NamState<const N: usize, const P: usize> {
     pub ref_q: Vector<N>,
     /// Its derivative (N).
     pub ref_v: Vector<N>,
-    /// R = (HHᵀ + δ0 I)⁻¹ (N×N), integrated in the Riccati form (otherwise it stays I/δ0).
+    /// R = (HΓHᵀ + δ0 I)⁻¹ (N×N), integrated in the Riccati form (otherwise it stays I/δ0).
     pub r: Matrix<N, N>,
 }
 
@@ -463,16 +476,26 @@ where
         }
     }
 
-    /// −κ Hᵀ(HHᵀ + δ0 I)⁻¹ξ with the inverse taken directly or as the integrated R.
+    /// HΓ: H with column i scaled by Γᵢ (N×P).
+    fn weighted(&self, h: &Matrix<N, P>) -> Matrix<N, P> {
+        let mut hg = *h;
+        for (i, mut col) in hg.column_iter_mut().enumerate() {
+            col *= self.config.gamma[i];
+        }
+        hg
+    }
+
+    /// −κ ΓHᵀ(HΓHᵀ + δ0 I)⁻¹ξ with the inverse taken directly or as the integrated R.
     fn raw_rate(&self, state: &NamState<N, P>, xi: &Vector<N>) -> Option<Vector<P>> {
         let h = &state.chi_q;
+        let hg = self.weighted(h);
         let r_xi = match self.config.form {
             AdaptationForm::Riccati => Some(state.r * xi),
-            AdaptationForm::Direct => regularized_gram(h, self.config.delta0)
+            AdaptationForm::Direct => regularized_gram(&hg, h, self.config.delta0)
                 .cholesky()
                 .map(|ch| ch.solve(xi)),
         }?;
-        let rate = h.tr_mul(&r_xi) * (-self.config.kappa);
+        let rate = hg.tr_mul(&r_xi) * (-self.config.kappa);
         ctl::all_finite(&rate).then_some(rate)
     }
 
@@ -480,12 +503,13 @@ where
     fn increment(&self, h: f64, h_mat: &Matrix<N, P>, xi: &Vector<N>) -> Option<Vector<P>> {
         let cfg = &self.config;
         let gain = cfg.kappa * h;
+        let hg = self.weighted(h_mat);
         let delta = match cfg.update {
             DiscreteUpdate::ForwardEuler => {
-                let ch = regularized_gram(h_mat, cfg.delta0).cholesky()?;
-                h_mat.tr_mul(&ch.solve(xi)) * (-gain)
+                let ch = regularized_gram(&hg, h_mat, cfg.delta0).cholesky()?;
+                hg.tr_mul(&ch.solve(xi)) * (-gain)
             }
-            DiscreteUpdate::Implicit => implicit_increment(h_mat, xi, gain, cfg.delta0)?,
+            DiscreteUpdate::Implicit => implicit_increment(&hg, h_mat, xi, gain, cfg.delta0)?,
         };
         ctl::all_finite(&delta).then_some(delta)
     }
@@ -553,7 +577,7 @@ where
         (ds.free_q, ds.free_v) =
             filters::derivative(gains, &state.free_q, &state.free_v, &ev.saturation_defect);
         if self.config.form == AdaptationForm::Riccati {
-            let phi = state.chi_v * state.chi_q.transpose();
+            let phi = state.chi_v * self.weighted(&state.chi_q).transpose();
             ds.r = -(state.r * (phi + phi.transpose()) * state.r);
         }
         let status = &mut ev.output.status;
@@ -717,22 +741,28 @@ fn inputs_finite<const N: usize>(
         && ctl::all_finite(&desired.filter_input)
 }
 
-/// The backward-Euler increment Δ = −g (I + g HᵀRH)⁻¹HᵀRξ with R = (HHᵀ + δ0 I)⁻¹ and g = κh,
-/// computed as −g Hᵀ((1 + g)HHᵀ + δ0 I)⁻¹ξ (push-through identity): one N×N factorization
-/// instead of a P×P one, which is what keeps the step cheap when P ≫ N.
+/// The backward-Euler increment Δ = −g (I + g ΓHᵀRH)⁻¹ΓHᵀRξ with R = (HΓHᵀ + δ0 I)⁻¹ and
+/// g = κh, computed as −g ΓHᵀ((1 + g)HΓHᵀ + δ0 I)⁻¹ξ (push-through identity): one N×N
+/// factorization instead of a P×P one, which is what keeps the step cheap when P ≫ N. `hg` is
+/// HΓ.
 fn implicit_increment<const N: usize, const P: usize>(
+    hg: &Matrix<N, P>,
     h: &Matrix<N, P>,
     xi: &Vector<N>,
     gain: f64,
     delta0: f64,
 ) -> Option<Vector<P>> {
-    let system = h * h.transpose() * (1.0 + gain) + Matrix::<N, N>::identity() * delta0;
-    Some(h.tr_mul(&system.cholesky()?.solve(xi)) * (-gain))
+    let system = hg * h.transpose() * (1.0 + gain) + Matrix::<N, N>::identity() * delta0;
+    Some(hg.tr_mul(&system.cholesky()?.solve(xi)) * (-gain))
 }
 
-/// HHᵀ + δ0 I (N×N).
-fn regularized_gram<const N: usize, const P: usize>(h: &Matrix<N, P>, delta0: f64) -> Matrix<N, N> {
-    h * h.transpose() + Matrix::<N, N>::identity() * delta0
+/// HΓHᵀ + δ0 I (N×N) from `hg` = HΓ and H.
+fn regularized_gram<const N: usize, const P: usize>(
+    hg: &Matrix<N, P>,
+    h: &Matrix<N, P>,
+    delta0: f64,
+) -> Matrix<N, N> {
+    hg * h.transpose() + Matrix::<N, N>::identity() * delta0
 }
 
 #[cfg(test)]
@@ -755,20 +785,32 @@ mod tests {
         assert_eq!(EvaluationPoint::Sample.state(&q, &qd, &u, h), (q, qd));
     }
 
-    /// The N×N form of the implicit step equals the P×P system it replaces.
+    /// The N×N form of the implicit step equals the P×P system it replaces, for the Euclidean
+    /// and a weighted metric: (I + g ΓHᵀRH)Δ = −g ΓHᵀRξ, R = (HΓHᵀ + δ0 I)⁻¹, by explicit
+    /// inverses.
     #[test]
     fn implicit_increment_equals_the_full_system() {
         let h = Matrix::<2, 5>::from_fn(|i, j| ((3 * i + 7 * j) % 11) as f64 / 5.0 - 1.0);
         let xi = Vector::<2>::new(0.3, -1.2);
-        for (gain, delta0) in [(0.01, 1e-3), (5.0, 1e-3), (200.0, 1e-6), (1.0, 0.5)] {
-            let r = regularized_gram(&h, delta0).try_inverse().unwrap();
-            let full = Matrix::<5, 5>::identity() + h.transpose() * r * h * gain;
-            let expected = full.try_inverse().unwrap() * h.transpose() * r * xi * (-gain);
-            let got = implicit_increment(&h, &xi, gain, delta0).unwrap();
-            assert!(
-                (got - expected).norm() <= 1e-12 * expected.norm().max(1.0),
-                "{got} {expected}"
-            );
+        for weights in [
+            Vector::<5>::repeat(1.0),
+            Vector::<5>::new(1e-4, 2.0, 0.5, 9.0, 1e-2),
+        ] {
+            let gamma = Matrix::<5, 5>::from_diagonal(&weights);
+            let hg = h * gamma;
+            for (gain, delta0) in [(0.01, 1e-3), (5.0, 1e-3), (200.0, 1e-6), (1.0, 0.5)] {
+                let r = (h * gamma * h.transpose() + Matrix::<2, 2>::identity() * delta0)
+                    .try_inverse()
+                    .unwrap();
+                let full = Matrix::<5, 5>::identity() + gamma * h.transpose() * r * h * gain;
+                let expected =
+                    full.try_inverse().unwrap() * gamma * h.transpose() * r * xi * (-gain);
+                let got = implicit_increment(&hg, &h, &xi, gain, delta0).unwrap();
+                assert!(
+                    (got - expected).norm() <= 1e-12 * expected.norm().max(1.0),
+                    "{got} {expected}"
+                );
+            }
         }
     }
 }

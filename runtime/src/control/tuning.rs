@@ -21,6 +21,7 @@
 use crate::control::normalized::Update;
 use crate::control::reference::JointSample;
 use crate::control::slotine_li::SlotineLiConfig;
+use crate::manipulator::ParamKind;
 use crate::manipulator::{Manipulator, Matrix, Vector};
 
 /// Why gains could not be derived.
@@ -180,4 +181,50 @@ impl<const N: usize, const P: usize> ModelTuning<N, P> {
         cfg.update = self.update();
         cfg
     }
+}
+
+/// The length L (m) that sets a body's first-moment and inertia magnitudes in
+/// [`parameter_magnitudes`]: m·L and m·L², about the size of an arm's link.
+pub const LINK_LENGTH: f64 = 0.2;
+
+/// A magnitude sᵢ > 0 for each parameter of model `M` at `nominal`: |λᵢ|, at least 1 % of the
+/// mean |λ| (and 10⁻⁶); a standard body's first moments at least m·L and its inertias about the
+/// origin at least m·L² ([`LINK_LENGTH`]; m that body's nominal mass), so that a parameter
+/// whose nominal value is 0 still has the size of its kind.
+///
+/// Nam's law on a real arm uses Γᵢ = sᵢ² ([`nam_metric`]).
+pub fn parameter_magnitudes<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    nominal: &Vector<P>,
+) -> Vector<P> {
+    let mean = nominal.iter().map(|x| x.abs()).sum::<f64>() / P.max(1) as f64;
+    let mass_of = |body: u16| {
+        M::PARAM_KINDS
+            .iter()
+            .position(|k| *k == ParamKind::Mass { body })
+            .map(|i| nominal[i].abs())
+    };
+    Vector::<P>::from_fn(|i, _| {
+        let generic = nominal[i].abs().max(0.01 * mean).max(1e-6);
+        match M::PARAM_KINDS[i] {
+            ParamKind::FirstMoment { body, .. } => {
+                mass_of(body).map_or(generic, |m| generic.max(m * LINK_LENGTH))
+            }
+            ParamKind::Inertia { body, .. } => {
+                mass_of(body).map_or(generic, |m| generic.max(m * LINK_LENGTH * LINK_LENGTH))
+            }
+            _ => generic,
+        }
+    })
+}
+
+/// The metric Γ of Nam's law ([`NamConfig::gamma`](crate::control::nam::NamConfig::gamma)) for
+/// model `M`: Γᵢ = sᵢ² with sᵢ the [`parameter_magnitudes`], i.e. Nam's law in the relative
+/// parameters λᵢ/sᵢ. Measured (`cargo run --release --example nam_arms`, docs/adaptive-control.md):
+/// with the Euclidean metric Γ = I the Panda's distal inertias grow to 50× their magnitude and
+/// the sampled law runs away at 12–14 s in 8 of 8 runs; with this metric 8 of 8 stay bounded,
+/// and the UR5 and the Kinova arm track closer than with Γ = I.
+pub fn nam_metric<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    nominal: &Vector<P>,
+) -> Vector<P> {
+    parameter_magnitudes::<M, N, P>(nominal).map(|s| s * s)
 }
