@@ -1,15 +1,24 @@
-//! Nam's law with the robust modifications (projection onto the physical set and D̂ ≻ 0, the
-//! comparison's `Law::NamRobust` at `Tuning::for_model`) on the 6- and 7-joint arms: each run
-//! from the tuned sweep's cases (λ̂(0) = λ_nominal(1 ± 30 %), a 2 kg payload in the plant only,
-//! ±0.2 rad initial offsets, 20 s at 1 kHz), bounded = finite, no runaway, ‖q − q_d‖ < 1 rad.
+//! Nam's law with the robust modifications (projection onto the physical set and D̂ ≻ 0) at
+//! `tuned::NamSettings::defaults` — the comparison's `Law::NamRobust` at `Tuning::for_model`
+//! (ω = 5 rad/s, κ = 1000·N/P) with the relative metric Γ = `tuning::nam_metric` — on the 6- and
+//! 7-joint arms: each run from the tuned sweep's cases (λ̂(0) = λ_nominal(1 ± 30 %), a 2 kg
+//! payload in the plant only, ±0.2 rad initial offsets, 20 s at 1 kHz), bounded = finite, no
+//! runaway, ‖q − q_d‖ < 1 rad.
 //!
 //! `cargo run --release --example nam_arms [-- RUNS [ROBOT [KAPPA]]]` (default 8 runs on ur5,
-//! kinova and panda; KAPPA overrides the scaled κ). The xArm7 is listed but not run by default:
-//! its plant's Coulomb friction makes the plant integration crawl (see docs/paper.md §10.5).
+//! kinova and panda; KAPPA overrides κ). `-- --trace ROBOT RUN [KAPPA]` prints one run every
+//! second: ‖q − q_d‖, ‖λ̂ − λ‖/‖λ‖, the eigenvalue range of D(q; λ)⁻¹D(q; λ̂), λ_min of both,
+//! projected and fallback samples, and the parameters furthest from the truth.
+//!
+//! Settings by environment (one factor at a time): `REL=0` (Γ = I, the paper's metric), `SIGMA`
+//! and `M0` (σ-modification toward the nominal λ, switching threshold as a fraction of
+//! ‖λ_nominal‖), `BOX` (λ_nominal ± BOX × parameter scale), `OMEGA`, `MMM` and `PHYS` (the
+//! margins; negative: off). The xArm7 is listed but not run by default (its plant's Coulomb
+//! friction, docs/adaptive-control.md).
 
 use dynreg::Manipulator;
 use dynreg::sim::Plant;
-use dynreg_examples::compare::{Law, Tuning, profile, run_law};
+use dynreg_examples::compare::profile;
 use dynreg_examples::tuned::{self, SweepSettings};
 use dynreg_robots::kinova::Kinova;
 use dynreg_robots::panda::Panda;
@@ -20,7 +29,7 @@ use rayon::prelude::*;
 /// (bounded, first runaway time, max ‖q − q_d‖, final RMS over the last 2 s) of run `index`.
 pub fn run_one<M, const N: usize, const P: usize>(
     model: &M,
-    tuning: &Tuning,
+    nam: &tuned::NamSettings,
     index: usize,
 ) -> Result<(bool, Option<f64>, f64, f64), String>
 where
@@ -29,7 +38,7 @@ where
     let settings = SweepSettings::default();
     let case = tuned::sweep_case(model, &settings, index);
     let plant = Plant::new(model.clone(), profile::payload_truth(model));
-    let trace = run_law(Law::NamRobust, model, &plant, &case, tuning, false)?;
+    let trace = tuned::run_nam(model, &plant, &case, nam)?;
     let finite = trace
         .samples
         .iter()
@@ -52,10 +61,7 @@ fn arm<M, const N: usize, const P: usize>(model: &M, runs: usize, kappa: Option<
 where
     M: Manipulator<N, P> + Clone + Send + Sync + 'static,
 {
-    let mut tuning = Tuning::for_model::<M, N, P>();
-    if let Some(k) = kappa {
-        tuning.kappa = k;
-    }
+    let tuning = settings_from_env::<N, P>(kappa);
     let results: Vec<_> = (0..runs)
         .into_par_iter()
         .map(|i| run_one(model, &tuning, i))
@@ -85,8 +91,91 @@ where
     }
 }
 
+fn settings_from_env<const N: usize, const P: usize>(kappa: Option<f64>) -> tuned::NamSettings {
+    let mut nam = tuned::NamSettings::defaults::<N, P>();
+    if let Some(k) = kappa {
+        nam.kappa = k;
+    }
+    let env = |k: &str| std::env::var(k).ok().and_then(|v| v.parse::<f64>().ok());
+    nam.sigma = env("SIGMA").unwrap_or(nam.sigma);
+    nam.sigma_threshold = env("M0").unwrap_or(nam.sigma_threshold);
+    nam.bandwidth = env("OMEGA").unwrap_or(nam.bandwidth);
+    nam.bounds = env("BOX");
+    nam.relative_metric = env("REL").is_none_or(|x| x > 0.0);
+    if let Some(m) = env("MMM") {
+        nam.mass_matrix_margin = (m >= 0.0).then_some(m);
+    }
+    if let Some(m) = env("PHYS") {
+        nam.physical_margin = (m >= 0.0).then_some(m);
+    }
+    nam
+}
+
+/// Prints run `index` every 0.5 s: ‖q − q_d‖, ‖λ̂ − λ‖/‖λ‖, λ_min of D(q; λ̂) and D(q; λ),
+/// how many samples were projected or fell back, and the parameters furthest from the truth in
+/// units of their nominal magnitude.
+fn trace<M, const N: usize, const P: usize>(model: &M, index: usize, kappa: Option<f64>)
+where
+    M: Manipulator<N, P> + Clone + Send + Sync + 'static,
+{
+    let nam = settings_from_env::<N, P>(kappa);
+    let settings = SweepSettings::default();
+    let case = tuned::sweep_case(model, &settings, index);
+    let truth = profile::payload_truth(model);
+    let plant = Plant::new(model.clone(), truth);
+    let trace = tuned::run_nam(model, &plant, &case, &nam).unwrap();
+    let scale = profile::parameter_scale(model);
+    println!("diverged at {:?}", trace.diverged_at);
+    let (mut projected, mut fallback) = (0, 0);
+    for (k, s) in trace.samples.iter().enumerate() {
+        projected += s.status.adaptation_projected as usize;
+        fallback += s.status.mass_matrix_fallback as usize;
+        if k % 100 != 0 && k + 1 != trace.samples.len() {
+            continue;
+        }
+        let (dmin, _) = dynreg::linalg::min_eigen(&model.mass_matrix(&s.q, &s.lambda_hat));
+        let (tmin, _) = dynreg::linalg::min_eigen(&model.mass_matrix(&s.q, &truth));
+        // The spread of D(q; λ)⁻¹D(q; λ̂): the factor by which the law's Ψ̄ misjudges q̈.
+        let l = model.mass_matrix(&s.q, &truth).cholesky().unwrap().l();
+        let li = l.try_inverse().unwrap();
+        let g = li * model.mass_matrix(&s.q, &s.lambda_hat) * li.transpose();
+        let (gmin, _) = dynreg::linalg::min_eigen(&g);
+        let (gmax, _) = dynreg::linalg::min_eigen(&(-g));
+        let ratio = format!("[{gmin:.2}, {:.2}]", -gmax);
+        let off = (s.lambda_hat - truth).component_div(&scale);
+        let mut idx: Vec<usize> = (0..P).collect();
+        idx.sort_by(|&a, &b| off[b].abs().total_cmp(&off[a].abs()));
+        let worst: Vec<String> = idx[..4]
+            .iter()
+            .map(|&i| format!("{} {:+.1}", M::PARAM_NAMES[i], off[i]))
+            .collect();
+        println!(
+            "t {:6.2} e {:.2e} dl {:.2e} D⁻¹D̂ {ratio} dmin {:+.2e}/{:.2e} proj {projected} fb {fallback} |tau| {:.1e} {}",
+            s.t,
+            (s.q - s.q_desired).norm(),
+            (s.lambda_hat - truth).norm() / truth.norm(),
+            dmin,
+            tmin,
+            s.torque.norm(),
+            worst.join(", ")
+        );
+        projected = 0;
+        fallback = 0;
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("--trace") {
+        let index = args.get(2).and_then(|x| x.parse().ok()).unwrap_or(0);
+        let kappa = args.get(3).and_then(|x| x.parse().ok());
+        match args.get(1).map(String::as_str) {
+            Some("ur5") => trace(&Ur5, index, kappa),
+            Some("kinova") => trace(&Kinova, index, kappa),
+            _ => trace(&Panda, index, kappa),
+        }
+        return;
+    }
     let runs = args.first().and_then(|x| x.parse().ok()).unwrap_or(8);
     let only = args.get(1).map(String::as_str);
     let kappa = args.get(2).and_then(|x| x.parse().ok());

@@ -82,9 +82,12 @@ pub enum TunedLaw {
 }
 
 impl TunedLaw {
-    /// The composite law with g0 = 10: bounded on the Panda at ω = 60 rad/s where g0 = 100 is
-    /// not in every run (docs/adaptive-control.md).
-    pub const COMPOSITE: TunedLaw = TunedLaw::CompositeLeastSquares { initial_gain: 10.0 };
+    /// The composite law with g0 = 100: with the sweep's start blend of 0.5 s, bounded and
+    /// converged on the Panda at ω = 60 rad/s with a median below 2e-4 rad, where g0 = 10 stays
+    /// near 3e-4 (docs/adaptive-control.md).
+    pub const COMPOSITE: TunedLaw = TunedLaw::CompositeLeastSquares {
+        initial_gain: 100.0,
+    };
 }
 
 /// Runs the tuned Slotine–Li law of `model` in `case` against `plant` at 1 kHz or the case's
@@ -114,6 +117,57 @@ where
     M: Manipulator<N, P> + Clone,
     MP: Manipulator<N, PP>,
 {
+    run_law_blended(law, model, plant, case, settings, 0.0)
+}
+
+/// The blend of a reference that starts at the measured state: the offset (Δq, Δq̇) = (q(0) −
+/// q_d(0), q̇(0) − q̇_d(0)) fades out over `duration` T as b(τ)Δq + c(τ)Δq̇, τ = t/T, with the
+/// quintics b = 1 − 10τ³ + 15τ⁴ − 6τ⁵ and c = T(τ − 6τ³ + 8τ⁴ − 3τ⁵): position, velocity and
+/// acceleration continuous, equal to the measured state at 0 and to q_d from T on. Returns the
+/// offset sample to add to q_d(t).
+pub fn start_blend<const N: usize>(
+    dq: &Vector<N>,
+    dqd: &Vector<N>,
+    duration: f64,
+    t: f64,
+) -> JointSample<N> {
+    if !(duration > 0.0) || t >= duration {
+        return JointSample {
+            q: Vector::zeros(),
+            qd: Vector::zeros(),
+            qdd: Vector::zeros(),
+        };
+    }
+    let tau = (t / duration).max(0.0);
+    let (t2, t3, t4, t5) = (tau * tau, tau.powi(3), tau.powi(4), tau.powi(5));
+    let b = 1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5;
+    let db = (-30.0 * t2 + 60.0 * t3 - 30.0 * t4) / duration;
+    let ddb = (-60.0 * tau + 180.0 * t2 - 120.0 * t3) / (duration * duration);
+    let c = duration * (tau - 6.0 * t3 + 8.0 * t4 - 3.0 * t5);
+    let dc = 1.0 - 18.0 * t2 + 32.0 * t3 - 15.0 * t4;
+    let ddc = (-36.0 * tau + 96.0 * t2 - 60.0 * t3) / duration;
+    JointSample {
+        q: dq * b + dqd * c,
+        qd: dq * db + dqd * dc,
+        qdd: dq * ddb + dqd * ddc,
+    }
+}
+
+/// [`run_law`] with a reference that starts at the measured state and joins the case's
+/// trajectory after `blend` s ([`start_blend`]; 0: the trajectory itself). The plant starts at
+/// rest.
+pub fn run_law_blended<M, MP, const N: usize, const PP: usize, const P: usize>(
+    law: TunedLaw,
+    model: &M,
+    plant: &Plant<MP, N, PP>,
+    case: &Case<N, P>,
+    settings: TuningSettings,
+    blend: f64,
+) -> Result<Trace<N, P>, String>
+where
+    M: Manipulator<N, P> + Clone,
+    MP: Manipulator<N, PP>,
+{
     let Motion::Joint(trajectory) = case.motion else {
         return Err("the tuned law follows joint trajectories".into());
     };
@@ -121,7 +175,17 @@ where
         return Err("the tuned law is sampled".into());
     };
     let gains = tuning(model, settings)?;
-    let reference = JointTrajectory(move |t| trajectory.sample(t));
+    let start = trajectory.sample(0.0);
+    let (dq, dqd) = (case.q0 - start.q, -start.qd);
+    let reference = JointTrajectory(move |t| {
+        let d = trajectory.sample(t);
+        let o = start_blend(&dq, &dqd, blend, t);
+        JointSample {
+            q: d.q + o.q,
+            qd: d.qd + o.qd,
+            qdd: d.qdd + o.qdd,
+        }
+    });
     let peak = run::trajectory_torque_peak(model, &trajectory, &model.nominal(), case.duration);
     let mut config = gains.slotine_li_config(&case.lambda_hat0);
     config.sane_bounds = Some(SaneBounds::around(
@@ -196,6 +260,11 @@ pub struct SweepSettings {
     pub tuning: TuningSettings,
     /// Seed of the first run.
     pub seed: u64,
+    /// The controller's reference starts at the measured state and joins the trajectory after
+    /// this many seconds ([`start_blend`]; 0: it is the trajectory from t = 0). Default 0.5 s:
+    /// the ±0.2 rad offsets at ω = 60 otherwise ask for s(0) = Λe ≈ 12 rad/s, which the
+    /// composite law with g0 = 100 learns from and loses a Panda run of eight.
+    pub start_blend: f64,
 }
 
 impl Default for SweepSettings {
@@ -211,6 +280,7 @@ impl Default for SweepSettings {
             law: TunedLaw::SlotineLi,
             tuning: TuningSettings::at_bandwidth(40.0),
             seed: 11,
+            start_blend: 0.5,
         }
     }
 }
@@ -333,7 +403,15 @@ where
         .into_par_iter()
         .map(|i| {
             let case = sweep_case_on(plant_model, &to_model, settings, i);
-            let trace = run_law(settings.law, model, &plant, &case, settings.tuning).ok();
+            let trace = run_law_blended(
+                settings.law,
+                model,
+                &plant,
+                &case,
+                settings.tuning,
+                settings.start_blend,
+            )
+            .ok();
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
             trace.map(|t| {
                 let bounded = t.diverged_at.is_none()
@@ -373,4 +451,100 @@ where
             .copied()
             .unwrap_or(f64::NAN),
     }
+}
+
+/// Settings of Nam's law with the robust modifications in the tuned runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NamSettings {
+    /// ω of K1 = −ω²I, K2 = −2ωI (rad/s).
+    pub bandwidth: f64,
+    /// κ (1/s).
+    pub kappa: f64,
+    /// Projection onto the physically consistent set, with this margin (None: off).
+    pub physical_margin: Option<f64>,
+    /// λ_min(D(q; λ̂)) ≥ this × λ_min(D(q_home; λ_nominal)) (None: off).
+    pub mass_matrix_margin: Option<f64>,
+    /// σ of a σ-modification toward the nominal λ (0: off) and its switching threshold M0 as a
+    /// fraction of ‖λ_nominal‖ (0: fixed σ).
+    pub sigma: f64,
+    /// Switching threshold (fraction of ‖λ_nominal‖).
+    pub sigma_threshold: f64,
+    /// Box λ_nominal ± this × `parameter_scale` (None: off).
+    pub bounds: Option<f64>,
+    /// Γ = [`nam_metric`](dynreg::control::tuning::nam_metric) (the relative metric) instead of
+    /// Γ = I.
+    pub relative_metric: bool,
+}
+
+impl NamSettings {
+    /// The comparison's `Law::NamRobust` at `Tuning::for_model` (ω = 5 rad/s, κ = 1000·N/P,
+    /// physical set with margin 10⁻⁹, λ_min(D̂) ≥ 10⁻³ λ_min(D_home)) with the relative metric.
+    pub fn defaults<const N: usize, const P: usize>() -> Self {
+        Self {
+            bandwidth: 5.0,
+            kappa: 1000.0 * (N as f64 / P as f64).min(1.0),
+            physical_margin: Some(1e-9),
+            mass_matrix_margin: Some(1e-3),
+            sigma: 0.0,
+            sigma_threshold: 0.0,
+            bounds: None,
+            relative_metric: true,
+        }
+    }
+}
+
+/// Runs Nam's law (implicit sampled update, predicted midpoint) with `settings` in `case`.
+pub fn run_nam<M, MP, const N: usize, const PP: usize, const P: usize>(
+    model: &M,
+    plant: &Plant<MP, N, PP>,
+    case: &Case<N, P>,
+    settings: &NamSettings,
+) -> Result<Trace<N, P>, String>
+where
+    M: Manipulator<N, P> + Clone,
+    MP: Manipulator<N, PP>,
+{
+    use dynreg::control::nam::{Nam, NamConfig};
+    use dynreg::control::robust::{Leakage, Modifications, ParameterBox, PhysicalSet};
+    let Motion::Joint(trajectory) = case.motion else {
+        return Err("joint trajectories only".into());
+    };
+    let Sampling::Period(h) = case.sampling else {
+        return Err("sampled only".into());
+    };
+    let gains = Gains::decoupled(settings.bandwidth, 1.0).map_err(|e| e.to_string())?;
+    let mut cfg = NamConfig::new(gains, settings.kappa, case.lambda_hat0);
+    let nominal = model.nominal();
+    let mut mods = Modifications::none();
+    mods.physical = settings
+        .physical_margin
+        .map(|m| PhysicalSet::from_kinds(&M::PARAM_KINDS, m));
+    if let Some(f) = settings.mass_matrix_margin {
+        let (smallest, _) = dynreg::linalg::min_eigen(&profile::home_inertia(model));
+        mods.mass_matrix_margin = Some(f * smallest.max(0.0));
+    }
+    if settings.sigma > 0.0 {
+        mods.leakage = Some(Leakage {
+            sigma: settings.sigma,
+            center: nominal,
+            threshold: settings.sigma_threshold * nominal.norm(),
+        });
+    }
+    if let Some(f) = settings.bounds {
+        let scale = profile::parameter_scale(model);
+        mods.bounds = Some(ParameterBox {
+            lower: nominal - scale * f,
+            upper: nominal + scale * f,
+        });
+    }
+    cfg.modifications = mods;
+    if settings.relative_metric {
+        cfg.gamma = dynreg::control::tuning::nam_metric::<M, N, P>(&nominal);
+    }
+    let reference = JointTrajectory(move |t| trajectory.sample(t));
+    let law = Nam::new(model.clone(), cfg).map_err(|e| e.to_string())?;
+    let mut controller = Controller::new(law, reference)
+        .sampled(h)
+        .map_err(|e| e.to_string())?;
+    run::run_sampled(plant, &mut controller, case, false)
 }

@@ -17,6 +17,15 @@ fn configuration_errors_are_reported() {
         Nam::new(Planar2, NamConfig::new(g, -1.0, l)).err(),
         Some(ConfigError::AdaptationGain)
     );
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let mut cfg = NamConfig::new(g, 1.0, l);
+        cfg.gamma[1] = bad;
+        assert_eq!(
+            Nam::new(Planar2, cfg).err(),
+            Some(ConfigError::AdaptationGain),
+            "metric {bad}"
+        );
+    }
     let mut cfg = NamConfig::new(g, 1.0, l);
     cfg.delta0 = 0.0;
     assert_eq!(

@@ -53,3 +53,61 @@ fn nam_robust_is_bounded_and_settles_on_the_kinova_arm() {
     // Measured: final RMS 1.4e-4 rad in runs 0 and 1.
     assert_bounded(&Kinova, 2, 5e-4);
 }
+
+/// Nam's law with the robust modifications at [`tuned::NamSettings::defaults`] (the relative
+/// metric Γ = `nam_metric`) on `model`: `runs` of the sweep's cases, each bounded for 20 s and
+/// with a final RMS below `final_bound`.
+fn assert_bounded_at_defaults<M, const N: usize, const P: usize>(
+    model: &M,
+    runs: usize,
+    final_bound: f64,
+) where
+    M: Manipulator<N, P> + Clone + Send + Sync + 'static,
+{
+    let settings = SweepSettings::default();
+    let nam = tuned::NamSettings::defaults::<N, P>();
+    let plant = Plant::new(model.clone(), profile::payload_truth(model));
+    for i in 0..runs {
+        let case = tuned::sweep_case(model, &settings, i);
+        let trace = tuned::run_nam(model, &plant, &case, &nam)
+            .unwrap_or_else(|e| panic!("{} run {i}: {e}", M::NAME));
+        assert!(
+            trace.diverged_at.is_none(),
+            "{} run {i} ran away at {:?}",
+            M::NAME,
+            trace.diverged_at
+        );
+        assert!(
+            (trace.samples.last().unwrap().t - settings.duration).abs() < 0.01,
+            "{} run {i} stopped early",
+            M::NAME
+        );
+        for s in &trace.samples {
+            assert!(
+                s.q.iter().chain(s.torque.iter()).all(|x| x.is_finite())
+                    && (s.q - s.q_desired).norm() < settings.bound,
+                "{} run {i} at t = {}",
+                M::NAME,
+                s.t
+            );
+        }
+        let last = tuned::final_rms(&trace, settings.window);
+        assert!(last < final_bound, "{} run {i}: final RMS {last}", M::NAME);
+    }
+}
+
+/// With Γ = I the Panda's distal inertias grow until the sampled law runs away at 12–14 s (8 of 8
+/// runs); with the relative metric it stays bounded. Its tracking at ω = 5 rad/s is poor
+/// (measured final RMS 0.22 rad median over 8 runs), hence the loose final bound.
+#[test]
+fn nam_robust_at_the_relative_metric_is_bounded_on_the_panda() {
+    assert_bounded_at_defaults(&dynreg_robots::panda::Panda, 2, 0.5);
+}
+
+/// The relative metric on the 6-joint arms: bounded and converged (measured median final RMS
+/// 1.4e-4 rad on the UR5, 9.4e-5 on the Kinova arm, over 8 runs).
+#[test]
+fn nam_robust_at_the_relative_metric_converges_on_the_ur5_and_the_kinova_arm() {
+    assert_bounded_at_defaults(&Ur5, 2, 1e-3);
+    assert_bounded_at_defaults(&Kinova, 2, 1e-3);
+}

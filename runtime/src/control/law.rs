@@ -37,8 +37,8 @@ pub enum ConfigError {
     /// A matrix gain of the law (Slotine–Li's Λ or K_D) is not finite, symmetric and positive
     /// definite.
     Gains,
-    /// An adaptation gain (Nam's κ ≥ 0, each entry of Slotine–Li's Γ > 0) is out of range or not
-    /// finite.
+    /// An adaptation gain (Nam's κ ≥ 0, each entry of Nam's metric Γ or of Slotine–Li's Γ > 0)
+    /// is out of range or not finite.
     AdaptationGain,
     /// Nam's regularization δ0 is not finite and positive.
     Regularization,
