@@ -16,6 +16,8 @@
 //! - `update`: Slotine–Li's sampled update, forward Euler vs the linearly implicit update;
 //! - `excitation`: the trajectory's amplitude and frequency;
 //! - `robust`: the projection (physical set, D̂ ⪰ margin) on or off;
+//! - `blend`: the composite law of the `arms` sweep with the reference starting at the measured
+//!   state (`--g0`, `--omega`; ROBOT also `panda_base`);
 //! - `laws`: every law of the comparison at today's tuning and at ω = 20 (for the baseline).
 
 use dynreg::control::gains::Gains;
@@ -32,6 +34,7 @@ use dynreg_examples::compare::laws::{self, Law, Tuning};
 use dynreg_examples::compare::run::{self, Case, Measurement, Motion, Sampling, Trajectory};
 use dynreg_examples::compare::{Metrics, profile};
 use dynreg_robots::panda::Panda;
+use dynreg_robots::panda_base::PandaBase;
 use dynreg_robots::ur5::Ur5;
 use dynreg_robots::ur5_standard::Ur5Standard;
 use rayon::prelude::*;
@@ -628,6 +631,54 @@ where
     }
 }
 
+/// The composite law of the `arms` sweep (its cases: ±30 %, payload, ±0.2 rad offsets, 20 s)
+/// with the controller's reference starting at the measured state and joining the trajectory
+/// after T s (`tuned::start_blend`), T = 0 (the sweep as it is), 0.25, 0.5, 1 and 2 s, or only
+/// `--blend T`.
+/// `panda_base` runs on the Panda plant with λ̂(0) the base part of the perturbed λ.
+fn blend_study(robot: &str, runs: usize, g0: f64, omega: f64, only: Option<f64>) {
+    use dynreg::control::tuning::TuningSettings;
+    use dynreg_examples::tuned::{self, SweepSettings, TunedLaw};
+    println!(
+        "| T (s) | g0 | ω | bounded | converged | median final (rad) | worst | median ‖λ̂ − λ‖/‖λ‖ |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let all = [0.0, 0.25, 0.5, 1.0, 2.0];
+    for blend in only.map_or(all.to_vec(), |t| vec![t]) {
+        let settings = SweepSettings {
+            runs,
+            law: TunedLaw::CompositeLeastSquares { initial_gain: g0 },
+            tuning: TuningSettings::at_bandwidth(omega),
+            start_blend: blend,
+            ..SweepSettings::default()
+        };
+        let o = match robot {
+            "panda" => tuned::sweep(&Panda, &settings, |_| {}),
+            "panda_base" => tuned::sweep_on(
+                &PandaBase,
+                &Panda,
+                |x| PandaBase.base_from_full(x),
+                &settings,
+                |_| {},
+            ),
+            "kinova" => tuned::sweep(&dynreg_robots::kinova::Kinova, &settings, |_| {}),
+            "ur5" => tuned::sweep(&Ur5, &settings, |_| {}),
+            "ur5_base" => tuned::sweep_on(
+                &dynreg_robots::ur5_base::Ur5Base,
+                &Ur5Standard,
+                |x| dynreg_robots::ur5_base::Ur5Base.base_from_full(x),
+                &settings,
+                |_| {},
+            ),
+            _ => tuned::sweep(&Ur5Standard, &settings, |_| {}),
+        };
+        println!(
+            "| {blend} | {g0} | {omega} | {}/{runs} | {} | {:.2e} | {:.2e} | {:.1e} |",
+            o.bounded, o.converged, o.median_final, o.worst_final, o.median_estimate_error
+        );
+    }
+}
+
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let value = |flag: &str| {
@@ -641,6 +692,12 @@ fn main() {
     let robot = a.get(1).map_or("ur5_standard", String::as_str);
     let factor = a.get(2).map_or("omega", String::as_str);
     println!("{robot}, {factor}: {runs} runs of {seconds} s at 1 kHz\n");
+    if factor == "blend" {
+        let g0 = value("--g0").unwrap_or(10.0);
+        let omega = value("--omega").unwrap_or(60.0);
+        blend_study(robot, runs, g0, omega, value("--blend"));
+        return;
+    }
     match robot {
         "ur5_standard" => study(&Ur5Standard, factor, runs, seconds),
         "panda" => study(&Panda, factor, runs, seconds),

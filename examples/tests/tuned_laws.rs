@@ -1,7 +1,7 @@
 //! The model-tuned gradient laws: gains as the tuning module documents them; Slotine–Li bounded
 //! and converged on the UR5 where forward Euler runs away; the composite law reaching the
-//! targets on the UR5 and the Kinova, bounded on the Panda and identifying the UR5's base
-//! parameters; both at least 10× below computed torque in the user's check.
+//! targets on the UR5, the Kinova and the Panda and identifying the base parameters of the UR5
+//! and the Panda; both at least 10× below computed torque in the user's check.
 
 use dynreg::Manipulator;
 use dynreg::control::reference::JointSample;
@@ -47,6 +47,55 @@ fn gains_follow_the_documented_formulas() {
         );
     }
     assert_eq!(t.adaptation_cap(), 15.0);
+}
+
+/// The runtime's parameter magnitudes (from the parameter kinds) agree with the examples'
+/// `profile::parameter_scale` (from the parameter names), an independent implementation.
+#[test]
+fn parameter_magnitudes_match_the_profile_scale() {
+    fn check<M: Manipulator<N, P>, const N: usize, const P: usize>(model: &M) {
+        let s = dynreg::control::tuning::parameter_magnitudes::<M, N, P>(&model.nominal());
+        let expected = profile::parameter_scale(model);
+        assert!(
+            (s - expected).amax() <= 1e-15 * expected.amax(),
+            "{}",
+            M::NAME
+        );
+        let metric = dynreg::control::tuning::nam_metric::<M, N, P>(&model.nominal());
+        assert_eq!(metric, s.component_mul(&s), "{}", M::NAME);
+    }
+    check(&dynreg_robots::panda::Panda);
+    check(&Ur5Standard);
+    check(&Ur5);
+    check(&dynreg_robots::kinova::Kinova);
+}
+
+/// The start blend joins the trajectory smoothly: at 0 it is the offset itself, from T on zero,
+/// and its velocity and acceleration are the derivatives of its position (central differences).
+#[test]
+fn start_blend_is_smooth_and_ends_at_the_trajectory() {
+    let dq = dynreg::Vector::<2>::new(0.2, -0.1);
+    let dqd = dynreg::Vector::<2>::new(-0.5, 0.3);
+    let t_end = 0.5;
+    let at = |t| tuned::start_blend(&dq, &dqd, t_end, t);
+    assert!((at(0.0).q - dq).norm() < 1e-15 && (at(0.0).qd - dqd).norm() < 1e-15);
+    assert!(at(0.0).qdd.norm() < 1e-12);
+    for t in [t_end, 0.7] {
+        let s = at(t);
+        assert_eq!((s.q.norm(), s.qd.norm(), s.qdd.norm()), (0.0, 0.0, 0.0));
+    }
+    let just_before = at(t_end - 1e-9);
+    assert!(just_before.q.norm() < 1e-12 && just_before.qd.norm() < 1e-7);
+    let eps = 1e-6;
+    for k in 1..50 {
+        let t = t_end * k as f64 / 50.0;
+        let (a, b, c) = (at(t - eps), at(t), at(t + eps));
+        assert!(((c.q - a.q) / (2.0 * eps) - b.qd).norm() < 1e-6, "q̇ at {t}");
+        assert!(
+            ((c.qd - a.qd) / (2.0 * eps) - b.qdd).norm() < 1e-5,
+            "q̈ at {t}"
+        );
+    }
 }
 
 #[test]
@@ -174,12 +223,15 @@ fn composite_law_reaches_the_targets_on_the_kinova() {
     assert!(o.median_final < 2e-4, "{o:?}");
 }
 
-/// The Panda (70 standard parameters) is bounded and converged (below 1e-3 rad) but its median
-/// stays above the 2e-4 rad target (docs/adaptive-control.md).
+/// The targets on the Panda with 70 standard parameters at the sweep's defaults (g0 = 100, the
+/// reference blended from the measured state over 0.5 s): bounded, converged, median final RMS
+/// below 2e-4 rad (measured over 50 runs in docs/adaptive-control.md; with g0 = 10 the median is
+/// 3.0e-4).
 #[test]
-fn composite_law_is_bounded_and_converges_on_the_panda() {
+fn composite_law_reaches_the_targets_on_the_panda() {
     let o = composite_sweep(&dynreg_robots::panda::Panda, 2);
     assert_eq!((o.bounded, o.converged), (2, 2), "{o:?}");
+    assert!(o.median_final < 2e-4, "{o:?}");
 }
 
 /// On the exciting reference, the composite law with G(0) = 100·Γ estimates the UR5's 36 base
@@ -204,5 +256,28 @@ fn composite_law_identifies_the_base_parameters_of_the_ur5() {
         |_| {},
     );
     assert_eq!(o.bounded, 2, "{o:?}");
+    assert!(o.median_estimate_error < 0.05, "{o:?}");
+}
+
+/// The same on the Panda: its 43 base parameters (plant: the 70 standard ones with the payload)
+/// end within 5 % of the truth at the sweep's defaults (measured 1.1 % median over 8 runs).
+#[test]
+fn composite_law_identifies_the_base_parameters_of_the_panda() {
+    use dynreg_robots::panda::Panda;
+    use dynreg_robots::panda_base::PandaBase;
+    let settings = SweepSettings {
+        runs: 2,
+        law: tuned::TunedLaw::COMPOSITE,
+        tuning: TuningSettings::at_bandwidth(60.0),
+        ..SweepSettings::default()
+    };
+    let o = tuned::sweep_on(
+        &PandaBase,
+        &Panda,
+        |x| PandaBase.base_from_full(x),
+        &settings,
+        |_| {},
+    );
+    assert_eq!((o.bounded, o.converged), (2, 2), "{o:?}");
     assert!(o.median_estimate_error < 0.05, "{o:?}");
 }
