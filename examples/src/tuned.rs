@@ -131,7 +131,7 @@ pub fn start_blend<const N: usize>(
     duration: f64,
     t: f64,
 ) -> JointSample<N> {
-    if !(duration > 0.0) || t >= duration {
+    if !duration.is_finite() || duration <= 0.0 || t >= duration {
         return JointSample {
             q: Vector::zeros(),
             qd: Vector::zeros(),
