@@ -20,7 +20,7 @@ extern "C" {
 #endif
 
 /* Nam's law: K = [K1 K2] of the filter H, adaptation gain kappa, delta0 = 1e-3, the implicit sampled update. */
-#define PLANAR2_NAM_SIZE 2576
+#define PLANAR2_NAM_SIZE 2592
 #define PLANAR2_NAM_ALIGN 8
 typedef struct planar2_nam {
     DYNREG_ALIGNAS(PLANAR2_NAM_ALIGN) unsigned char opaque[PLANAR2_NAM_SIZE];

@@ -20,7 +20,7 @@ extern "C" {
 #endif
 
 /* Nam's law: K = [K1 K2] of the filter H, adaptation gain kappa, delta0 = 1e-3, the implicit sampled update. */
-#define UR5_NAM_SIZE 10976
+#define UR5_NAM_SIZE 11040
 #define UR5_NAM_ALIGN 8
 typedef struct ur5_nam {
     DYNREG_ALIGNAS(UR5_NAM_ALIGN) unsigned char opaque[UR5_NAM_SIZE];
