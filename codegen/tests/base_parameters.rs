@@ -352,3 +352,87 @@ fn panda_matches_the_literature_count() {
     let bp = base_parameters(&mut full).unwrap_or_else(|e| panic!("{e}"));
     assert_eq!((bp.b(), bp.p_full()), (43, 70));
 }
+
+/// URDFs from outside the repository (`tools/base_rank_sweep.py` writes the file named by
+/// `DYNREG_EXTRA_RANKS`, with Pinocchio's rank of each stacked regressor): with the 10 standard
+/// parameters of every body, B equals that rank and the base model reproduces the full one.
+/// Without the variable there is nothing to check.
+#[test]
+fn hidden_urdfs_match_pinocchio_rank() {
+    let Ok(file) = std::env::var("DYNREG_EXTRA_RANKS") else {
+        return;
+    };
+    // A relative path is taken from the repository root, where the command is documented.
+    let text = std::fs::read_to_string(repo().join(&file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let sweep: serde_json::Value =
+        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let robots = sweep["robots"]
+        .as_array()
+        .unwrap_or_else(|| panic!("{file}: no `robots` list"));
+    let mut failures = Vec::new();
+    for (i, entry) in robots.iter().enumerate() {
+        let field = |key: &str| {
+            entry[key]
+                .as_str()
+                .unwrap_or_else(|| panic!("{file}: robots[{i}].{key} missing"))
+                .to_string()
+        };
+        let (urdf, tip) = (PathBuf::from(field("urdf")), field("tip"));
+        let rank = entry["rank"]
+            .as_u64()
+            .unwrap_or_else(|| panic!("{file}: robots[{i}].rank missing")) as usize;
+        let gravity = &entry["gravity"];
+        // A URDF the model layer refuses (an inertia no rigid body has, say) has no base
+        // parameters to compare: it is listed, not counted as a disagreement.
+        let model = match load_urdf(&urdf) {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!("{}: refused: {e}", urdf.display());
+                continue;
+            }
+        };
+        let spec_text = format!(
+            "urdf = {:?}\ntip = {tip:?}\ngravity = {gravity}\nstandard_bodies = true\n",
+            urdf.display().to_string()
+        );
+        let spec_path = urdf.with_file_name("robot.toml");
+        let spec = match Spec::parse(&spec_text, &spec_path, &model) {
+            Ok(s) => s,
+            Err(e) => {
+                failures.push(format!("{}: spec refused: {e}", urdf.display()));
+                continue;
+            }
+        };
+        let what = urdf.display().to_string();
+        // One file's disagreement is reported with the others, not in place of them.
+        let checked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            check(&what, &model, &spec, 211 + i as u64)
+        }));
+        let bp = match checked {
+            Ok(bp) => bp,
+            Err(panic) => {
+                let message = panic
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .unwrap_or_else(|| "check failed".to_string());
+                failures.push(message);
+                continue;
+            }
+        };
+        let approximate = bp.report.approximate.len();
+        eprintln!(
+            "{what}: B = {} of {}, Pinocchio's rank {rank}{}",
+            bp.b(),
+            bp.p_full(),
+            if approximate > 0 {
+                format!(", {approximate} approximate regroupings")
+            } else {
+                String::new()
+            }
+        );
+        if bp.b() != rank {
+            failures.push(format!("{what}: B = {} but Pinocchio's rank is {rank}", bp.b()));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}

@@ -126,14 +126,17 @@ impl BaseParameters {
     /// Kᵀ(KKᵀ)⁻¹ (P×B, row-major): the minimum-norm full λ for a base λ.
     pub fn full_from_base(&self) -> Vec<Vec<f64>> {
         let (b, p) = (self.b(), self.p_full());
-        let k = DMatrix::from_fn(b, p, |i, j| self.base_from_full()[i][j]);
-        let kkt = &k * k.transpose();
-        // KKᵀ = I + ββᵀ is symmetric positive definite.
-        let inverse = kkt
-            .cholesky()
-            .map(|c| c.inverse())
-            .unwrap_or_else(|| DMatrix::identity(b, b));
-        let pinv = k.transpose() * inverse;
+        let rows = self.base_from_full();
+        let k = DMatrix::from_fn(b, p, |i, j| rows[i][j]);
+        // K⁺ = Kᵀ(KKᵀ)⁻¹ = Q·R⁻ᵀ with Kᵀ = QR: KKᵀ = I + ββᵀ squares the condition of K, which
+        // large coefficients β (a light link regrouped into a heavy one) make too large to invert
+        // explicitly; the QR factors of Kᵀ keep K·K⁺ = I to rounding.
+        let qr = k.transpose().qr();
+        let (q, r) = (qr.q(), qr.r());
+        let pinv = r
+            .solve_upper_triangular(&q.transpose())
+            .map(|x| x.transpose())
+            .unwrap_or_else(|| k.transpose());
         (0..p)
             .map(|r| (0..b).map(|c| pinv[(r, c)]).collect())
             .collect()
