@@ -24,21 +24,27 @@ RELATIVE = 1e-8
 
 
 def rank(name):
-    urdf = ROOT / "robots" / name / "robot.urdf"
+    gravity = GRAVITY.get(name, GRAVITY_DEFAULT)
+    return {"urdf": f"robots/{name}/robot.urdf", "gravity": gravity,
+            **rank_of(ROOT / "robots" / name / "robot.urdf", gravity, name)}
+
+
+def rank_of(urdf, gravity, seed_name):
+    """The numerical rank of the stacked regressor of the URDF at `urdf` (see the module doc);
+    states drawn from default_rng(crc32(seed_name))."""
     bodies, _ = urdf_tree(urdf)
     _, coup = coupling(bodies)
     # Over the degrees of freedom; with mimic joints, Y = Gᵀ·Y_bodies at q_bodies = a·q + b.
     joints = [j for j in bodies if j["mimic"] is None]
     mimic = len(joints) < len(bodies)
     model = pin.buildModelFromUrdf(str(urdf))
-    gravity = GRAVITY.get(name, GRAVITY_DEFAULT)
     model.gravity.linear = np.array(gravity)
     data = model.createData()
     jids = [model.getJointId(j["name"]) for j in bodies]
     G = np.zeros((model.nv, len(joints)))
     for jid, (k, m, _) in zip(jids, coup):
         G[model.idx_vs[jid], k] = m
-    rng = np.random.default_rng(zlib.crc32(name.encode()))
+    rng = np.random.default_rng(zlib.crc32(seed_name.encode()))
     blocks = []
     for _ in range(STATES):
         q, v, a = sample(rng, joints)
@@ -59,8 +65,6 @@ def rank(name):
     s = np.linalg.svd(y[:, kept] / norms[kept], compute_uv=False)
     r = int((s > RELATIVE * s[0]).sum())
     return {
-        "urdf": f"robots/{name}/robot.urdf",
-        "gravity": gravity,
         "parameters": int(y.shape[1]),
         "zero_columns": int((~kept).sum()),
         "rank": r,
