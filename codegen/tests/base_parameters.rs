@@ -134,17 +134,29 @@ fn check(what: &str, model: &Model, spec: &Spec, seed: u64) -> BaseParameters {
                 tol,
             );
             if f == FunctionId::Regressor {
-                // The null space changes no torque: Y·(λ + t·v) = Y·λ with t·v as large as λ.
+                // The null space changes no torque: Y·(λ + t·v) = Y·λ with t·v as large as λ,
+                // to `tol` of the torque or of the terms that cancel in Y·t·v (Σ|Y||t·v|, which
+                // on deep trees exceeds the torque by orders of magnitude), whichever is larger.
                 let tau = apply(&y_full, n, &lambda);
                 let size = max_abs(&lambda);
+                let y_abs: Vec<f64> = y_full.iter().map(|x| x.abs()).collect();
                 for (k, v) in bp.null_space().iter().enumerate() {
                     let t = size / max_abs(v);
-                    let moved: Vec<f64> = lambda.iter().zip(v).map(|(l, x)| l + t * x).collect();
-                    assert_close(
-                        &at(&format!("Y·(λ + t·null {k})")),
-                        &apply(&y_full, n, &moved),
-                        &tau,
-                        tol,
+                    let step: Vec<f64> = v.iter().map(|x| t * x).collect();
+                    let moved: Vec<f64> = lambda.iter().zip(&step).map(|(l, x)| l + x).collect();
+                    let got = apply(&y_full, n, &moved);
+                    let error = got
+                        .iter()
+                        .zip(&tau)
+                        .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+                    let step_abs: Vec<f64> = step.iter().map(|x| x.abs()).collect();
+                    let cancelling = max_abs(&apply(&y_abs, n, &step_abs));
+                    let scale = max_abs(&tau).max(cancelling);
+                    assert!(
+                        error <= tol * scale || error == 0.0,
+                        "{}: error {error:e} against the torque {:e} and the cancelling terms {cancelling:e}",
+                        at(&format!("Y·(λ + t·null {k})")),
+                        max_abs(&tau)
                     );
                 }
             }
@@ -363,7 +375,8 @@ fn hidden_urdfs_match_pinocchio_rank() {
         return;
     };
     // A relative path is taken from the repository root, where the command is documented.
-    let text = std::fs::read_to_string(repo().join(&file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let text =
+        std::fs::read_to_string(repo().join(&file)).unwrap_or_else(|e| panic!("{file}: {e}"));
     let sweep: serde_json::Value =
         serde_json::from_str(&text).unwrap_or_else(|e| panic!("{file}: {e}"));
     let robots = sweep["robots"]
@@ -380,7 +393,8 @@ fn hidden_urdfs_match_pinocchio_rank() {
         let (urdf, tip) = (PathBuf::from(field("urdf")), field("tip"));
         let rank = entry["rank"]
             .as_u64()
-            .unwrap_or_else(|| panic!("{file}: robots[{i}].rank missing")) as usize;
+            .unwrap_or_else(|| panic!("{file}: robots[{i}].rank missing"))
+            as usize;
         let gravity = &entry["gravity"];
         // A URDF the model layer refuses (an inertia no rigid body has, say) has no base
         // parameters to compare: it is listed, not counted as a disagreement.
@@ -431,8 +445,81 @@ fn hidden_urdfs_match_pinocchio_rank() {
             }
         );
         if bp.b() != rank {
-            failures.push(format!("{what}: B = {} but Pinocchio's rank is {rank}", bp.b()));
+            failures.push(format!(
+                "{what}: B = {} but Pinocchio's rank is {rank}",
+                bp.b()
+            ));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The base parameters of `noisy` (a URDF with rounding residue in its geometry) equal those of
+/// `exact`: the same split, the same coefficients.
+fn assert_same_base_parameters(what: &str, exact: &str, noisy: &str, tip: &str) {
+    assert_ne!(noisy, exact, "{what}: the URDF was rewritten");
+    let spec_path = repo().join("robots/ur5/robot.toml");
+    let bases: Vec<BaseParameters> = [exact, noisy]
+        .iter()
+        .map(|urdf| {
+            let model = parse_urdf(urdf, "robot.urdf").unwrap_or_else(|e| panic!("{e}"));
+            let text = format!("urdf = \"robot.urdf\"\ntip = {tip:?}\nstandard_bodies = true\n");
+            let spec = Spec::parse(&text, &spec_path, &model).unwrap_or_else(|e| panic!("{e}"));
+            check(what, &model, &spec, 7)
+        })
+        .collect();
+    let (exact, noisy) = (&bases[0], &bases[1]);
+    assert_eq!(noisy.base, exact.base, "{what}: base entries");
+    assert_eq!(
+        noisy.unidentifiable, exact.unidentifiable,
+        "{what}: unidentifiable entries"
+    );
+    for (row_n, row_e) in noisy.beta.iter().zip(&exact.beta) {
+        for (n, e) in row_n.iter().zip(row_e) {
+            assert!(
+                (n - e).abs() <= 1e-12 * e.abs().max(1.0),
+                "{what}: β {n} against {e}"
+            );
+        }
+    }
+}
+
+/// Axes as URDFs exported from a rotated frame write them (`0 6.12323e-17 1`: the rounding of
+/// cos(π/2)). Kept literally, the 6e-17 components made a parameter that never enters look
+/// identifiable and regrouped others into it with coefficients of 1e16 (icub's URDFs).
+#[test]
+fn axes_with_rounding_residue_give_the_exact_base_parameters() {
+    let text = std::fs::read_to_string(repo().join("robots/ur5/robot.urdf")).expect("ur5 URDF");
+    let noisy = text
+        .replace(r#"axis xyz="0 0 1""#, r#"axis xyz="0 6.12323e-17 1""#)
+        .replace(
+            r#"axis xyz="0 1 0""#,
+            r#"axis xyz="-6.12323e-17 1 5.55112e-17""#,
+        );
+    assert_same_base_parameters("ur5, axes with residue", &text, &noisy, "tool0");
+}
+
+/// A joint origin 1.1e-16 off the axis before it (exporters write `-1.11022e-16` for 0): the
+/// second body's mass then reaches the first joint through a lever of 1e-16, a column of pure
+/// rounding residue that must count as zero, not as a base column.
+#[test]
+fn origins_with_rounding_residue_give_the_exact_base_parameters() {
+    let arm = |x: &str| {
+        let link = |name: &str| {
+            format!(
+                r#"<link name="{name}"><inertial><origin xyz="0.1 0.02 0.3"/><mass value="2"/><inertia ixx="0.2" ixy="0.01" ixz="0.02" iyy="0.25" iyz="0.03" izz="0.3"/></inertial></link>"#
+            )
+        };
+        format!(
+            r#"<robot name="arm"><link name="base"/>{}{}{}
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/><limit effort="1" velocity="1" lower="-1" upper="1"/></joint>
+<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="{x} 0 0.4"/><axis xyz="0 0 1"/><limit effort="1" velocity="1" lower="-1" upper="1"/></joint>
+<joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0.3 0 0"/><axis xyz="0 1 0"/><limit effort="1" velocity="1" lower="-1" upper="1"/></joint>
+</robot>"#,
+            link("l1"),
+            link("l2"),
+            link("l3")
+        )
+    };
+    assert_same_base_parameters("origin with residue", &arm("0"), &arm("-1.11022e-16"), "l3");
 }

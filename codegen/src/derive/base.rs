@@ -9,7 +9,7 @@
 //! How they are found and checked:
 //! 1. The regressor's graph is evaluated at random states, each entry together with its
 //!    cancellation-free magnitude (|a| + |b| for a sum, |a|·|b| for a product). A column whose
-//!    value is below 1e-12 of its own magnitude is zero; the others are scaled to unit norm and
+//!    value is below 1e-12 of its own magnitude (or 1e-13 of the largest column) is zero; the others are scaled to unit norm and
 //!    taken in λ order through Gram–Schmidt (twice, for orthogonality): the relative residual of
 //!    a column against the base columns before it decides. Every tolerance is relative to a
 //!    column's own scale, and a residual in the band between clear dependence (< 1e-10) and
@@ -37,6 +37,11 @@ use nalgebra::DMatrix;
 
 /// A column is zero when its value is below this fraction of its cancellation-free magnitude.
 const ZERO_COLUMN: f64 = 1e-12;
+/// … or when it is below this fraction of the largest column: a column made of rounding residue
+/// (a constant such as cos(π/2) = 6.1e-17 folded into the geometry) has a magnitude as small as
+/// its value, and taken as a base column it would regroup real ones with coefficients of 1e16.
+/// No parameter can be estimated from a column this small in double precision anyway.
+const NEGLIGIBLE_COLUMN: f64 = 1e-13;
 /// A unit column whose residual against the earlier base columns is below this is dependent.
 const DEPENDENT_BELOW: f64 = 1e-10;
 /// … and above this is independent; in between the numerical rank is not clear.
@@ -312,10 +317,11 @@ pub fn base_parameters(d: &mut Derived) -> Result<BaseParameters, Error> {
         min_base_residual: f64::INFINITY,
         ..Report::default()
     };
+    let largest = (0..p).fold(0.0_f64, |m, k| m.max(y.column(k).norm()));
     for k in 0..p {
         let column = y.column(k);
         let norm = column.norm();
-        if norm <= ZERO_COLUMN * magnitude.column(k).norm() {
+        if norm <= ZERO_COLUMN * magnitude.column(k).norm() || norm <= NEGLIGIBLE_COLUMN * largest {
             dependent.push(k);
             unidentifiable.push(k);
             continue;

@@ -252,6 +252,20 @@ fn snap(x: f64) -> f64 {
     }
 }
 
+/// The unit joint axis with the rounding of quarter turns removed: URDFs exported from a
+/// rotated frame write (0, -1, 0) as `0 -1 6.12323e-17`, and kept literally that component makes
+/// a parameter that never enters look identifiable at the 1e-17 level (icub: a base parameter
+/// with the coefficient 1.6e16). Components below `SNAP` become 0 and the rest is renormalized.
+fn exact_axis(axis: [f64; 3]) -> [f64; 3] {
+    let snapped = axis.map(|x| if x.abs() < SNAP { 0.0 } else { x });
+    let norm = snapped.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm > 0.0 && snapped != axis {
+        snapped.map(|x| x / norm)
+    } else {
+        axis
+    }
+}
+
 /// The URDF rpy rotation with the rounding of quarter turns removed.
 fn exact_rpy(rpy: [f64; 3]) -> M3 {
     crate::model::geometry::rotation_rpy_rows(rpy).map(|row| row.map(snap))
@@ -365,7 +379,7 @@ impl SymModel {
                         (at_joint, parent.r)
                     };
                     let r_poly = symbolic_rotation(g, &prefix, values);
-                    let axis = joint.axis;
+                    let axis = exact_axis(joint.axis);
                     let coupling = model.coupling.get(d).copied().unwrap_or(Coupling {
                         dof: d,
                         multiplier: 1.0,
