@@ -222,28 +222,16 @@ struct Prediction<const N: usize, const P: usize> {
     error: Vector<N>,
 }
 
-/// The composite law on model `M`: a [`ContinuousLaw`] and a [`SampledLaw`].
-#[derive(Clone, Debug)]
-pub struct Composite<M, const N: usize, const P: usize> {
-    model: M,
-    config: CompositeConfig<N, P>,
-}
+ctl::law_type!(
+    /// The composite law on model `M`: a [`ContinuousLaw`] and a [`SampledLaw`].
+    Composite,
+    CompositeConfig
+);
 
 impl<M, const N: usize, const P: usize> Composite<M, N, P>
 where
     M: Manipulator<N, P>,
 {
-    /// Checks the configuration.
-    pub fn new(model: M, config: CompositeConfig<N, P>) -> Result<Self, ConfigError> {
-        config.validate()?;
-        Ok(Self { model, config })
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &CompositeConfig<N, P> {
-        &self.config
-    }
-
     /// The state at the start of a run from (q0, q̇0): filters of p start at p(0).
     pub fn initial_state(&self, q0: &Vector<N>, qd0: &Vector<N>) -> CompositeState<N, P> {
         let mut s = CompositeState::zeros();

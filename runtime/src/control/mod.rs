@@ -151,6 +151,42 @@ macro_rules! flat_state {
 }
 pub(crate) use flat_state;
 
+/// A law's type — the model it computes with and its checked configuration — with `new` (which
+/// runs the configuration's `validate`), `config` and `model`: one definition for every
+/// adaptive law, so a new law declares only what is its own.
+macro_rules! law_type {
+    ($(#[$doc:meta])* $name:ident, $config:ident) => {
+        $(#[$doc])*
+        #[derive(Clone, Debug)]
+        pub struct $name<M, const N: usize, const P: usize> {
+            model: M,
+            config: $config<N, P>,
+        }
+
+        impl<M, const N: usize, const P: usize> $name<M, N, P>
+        where
+            M: Manipulator<N, P>,
+        {
+            /// Checks the configuration (`validate`) and keeps it with the model.
+            pub fn new(model: M, config: $config<N, P>) -> Result<Self, ConfigError> {
+                config.validate()?;
+                Ok(Self { model, config })
+            }
+
+            /// The configuration.
+            pub fn config(&self) -> &$config<N, P> {
+                &self.config
+            }
+
+            /// The model the controller computes with.
+            pub fn model(&self) -> &M {
+                &self.model
+            }
+        }
+    };
+}
+pub(crate) use law_type;
+
 /// Copies matrices into a flat state slice, column-major each, in order; stops at the slice end.
 pub(crate) fn pack(out: &mut [f64], parts: &[&[f64]]) {
     let mut slots = out.iter_mut();

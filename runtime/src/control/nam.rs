@@ -167,9 +167,8 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
 
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(self.kappa.is_finite() && self.kappa >= 0.0)
-            || !self.gamma.iter().all(|g| g.is_finite() && *g > 0.0)
-        {
+        let kappa_ok = self.kappa.is_finite() && self.kappa >= 0.0;
+        if !kappa_ok || !self.gamma.iter().all(|g| g.is_finite() && *g > 0.0) {
             return Err(ConfigError::AdaptationGain);
         }
         if !(self.delta0.is_finite() && self.delta0 > 0.0) {
@@ -315,33 +314,16 @@ struct LawTerms<const N: usize> {
     defect: Vector<N>,
 }
 
-/// Nam's law on model `M` (see the module docs): a [`ContinuousLaw`] and a [`SampledLaw`].
-#[derive(Clone, Debug)]
-pub struct Nam<M, const N: usize, const P: usize> {
-    model: M,
-    config: NamConfig<N, P>,
-}
+ctl::law_type!(
+    /// Nam's law on model `M` (see the module docs): a [`ContinuousLaw`] and a [`SampledLaw`].
+    Nam,
+    NamConfig
+);
 
 impl<M, const N: usize, const P: usize> Nam<M, N, P>
 where
     M: Manipulator<N, P>,
 {
-    /// Checks the configuration (the gains were checked Hurwitz when built).
-    pub fn new(model: M, config: NamConfig<N, P>) -> Result<Self, ConfigError> {
-        config.validate()?;
-        Ok(Self { model, config })
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &NamConfig<N, P> {
-        &self.config
-    }
-
-    /// The model the controller computes with.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
     /// The Cholesky-checked D(q; λ) when it is comfortably positive definite.
     fn factor(
         &self,

@@ -235,33 +235,16 @@ pub(crate) fn not_finite<const N: usize, const P: usize>(
     }
 }
 
-/// Slotine–Li's law on model `M`: a [`ContinuousLaw`] and a [`SampledLaw`].
-#[derive(Clone, Debug)]
-pub struct SlotineLi<M, const N: usize, const P: usize> {
-    model: M,
-    config: SlotineLiConfig<N, P>,
-}
+ctl::law_type!(
+    /// Slotine–Li's law on model `M`: a [`ContinuousLaw`] and a [`SampledLaw`].
+    SlotineLi,
+    SlotineLiConfig
+);
 
 impl<M, const N: usize, const P: usize> SlotineLi<M, N, P>
 where
     M: Manipulator<N, P>,
 {
-    /// Checks the configuration.
-    pub fn new(model: M, config: SlotineLiConfig<N, P>) -> Result<Self, ConfigError> {
-        config.validate()?;
-        Ok(Self { model, config })
-    }
-
-    /// The configuration.
-    pub fn config(&self) -> &SlotineLiConfig<N, P> {
-        &self.config
-    }
-
-    /// The model the controller computes with.
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
     /// The law's own dλ̂/dt = −ΓYᵀs (or −ΓYᵀw, [`Update::Normalized`]) at q, before
     /// modifications.
     fn raw_rate(&self, q: &Vector<N>, tr: &Tracking<N, P>) -> Vector<P> {
