@@ -405,8 +405,13 @@ fn estimate(a: EstimateArgs) -> Result<(), IdentError> {
         let constrained = predict(&full_st, &fit.lambda);
         let n = models.base.dof();
         println!(
-            "physically consistent fit: {} iterations, smallest pseudo-inertia eigenvalue {:.3e}",
+            "physically consistent fit: {} iterations{}, smallest pseudo-inertia eigenvalue {:.3e}",
             fit.iterations,
+            if fit.converged {
+                ""
+            } else {
+                " (the cap: the fit is consistent but may not be the best one)"
+            },
             fit.min_eigenvalues
                 .iter()
                 .copied()

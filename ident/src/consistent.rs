@@ -97,7 +97,8 @@ pub fn roles(kinds: &[ParamKind]) -> Vec<Role> {
 pub struct ConsistentConfig {
     /// ρ: weight of the prior relative to the mean column norm of the data term.
     pub prior_weight: f64,
-    /// Most Levenberg–Marquardt iterations.
+    /// Most Levenberg–Marquardt iterations (default 5000: the UR5's 60 parameters from a 20 s
+    /// log take about 1500 before no step lowers the cost).
     pub iterations: usize,
 }
 
@@ -105,7 +106,7 @@ impl Default for ConsistentConfig {
     fn default() -> Self {
         ConsistentConfig {
             prior_weight: 1e-3,
-            iterations: 1000,
+            iterations: 5000,
         }
     }
 }
@@ -119,6 +120,10 @@ pub struct Consistent {
     pub min_eigenvalues: Vec<f64>,
     /// Levenberg–Marquardt iterations taken.
     pub iterations: usize,
+    /// Whether the iterations stopped because no step lowered the cost any more; `false` when
+    /// they ran into [`ConsistentConfig::iterations`] (the result is consistent, but a larger
+    /// cap may fit the data better).
+    pub converged: bool,
     /// Weighted torque misfit ‖W(Yλ + known − τ)‖² at the result.
     pub data_cost: f64,
 }
@@ -366,6 +371,7 @@ pub fn fit(
     }
     let mut mu = 1e-3;
     let mut iterations = 0;
+    let mut converged = false;
     for it in 0..config.iterations {
         iterations = it + 1;
         let mut jac = DMatrix::zeros(res.len(), eta.len());
@@ -403,6 +409,7 @@ pub fn fit(
             mu *= 4.0;
         }
         if !improved {
+            converged = true;
             break;
         }
     }
@@ -443,6 +450,7 @@ pub fn fit(
         lambda: th.iter().copied().collect(),
         min_eigenvalues,
         iterations,
+        converged,
         data_cost,
     })
 }

@@ -37,6 +37,14 @@ fn motion(n: usize) -> Fourier {
 
 /// A consistent "true" λ near nominal, its noisy log (1 % torque noise), and the fit.
 fn fit_on(model: &dyn Model, seed: u64) -> (Vec<f64>, consistent::Consistent) {
+    fit_with(model, seed, &ConsistentConfig::default())
+}
+
+fn fit_with(
+    model: &dyn Model,
+    seed: u64,
+    config: &ConsistentConfig,
+) -> (Vec<f64>, consistent::Consistent) {
     let kinds = model.param_kinds();
     let truth = consistent::perturbed(&kinds, &model.nominal(), 0.1, seed);
     let clean = exact(model, &truth, &motion(model.dof()), 200.0, 1.0);
@@ -57,10 +65,27 @@ fn fit_on(model: &dyn Model, seed: u64) -> (Vec<f64>, consistent::Consistent) {
         &kinds,
         &model.nominal(),
         &sigma,
-        &ConsistentConfig::default(),
+        config,
     )
     .unwrap();
     (truth, fit)
+}
+
+/// The fit says whether it stopped at its iteration cap or because no step helped any more.
+#[test]
+fn the_fit_reports_its_iteration_cap() {
+    let model = generated(dynreg_robots::ur5_standard::Ur5Standard);
+    let (_, full) = fit_on(&model, 3);
+    assert!(full.converged, "{} iterations", full.iterations);
+    assert!(full.iterations < ConsistentConfig::default().iterations);
+    let capped = ConsistentConfig {
+        iterations: 1,
+        ..ConsistentConfig::default()
+    };
+    let (_, one) = fit_with(&model, 3, &capped);
+    assert_eq!(one.iterations, 1);
+    assert!(!one.converged);
+    assert!(one.data_cost >= full.data_cost);
 }
 
 static CHECKED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
