@@ -168,12 +168,7 @@ where
     M: Manipulator<N, P> + Clone,
     MP: Manipulator<N, PP>,
 {
-    let Motion::Joint(trajectory) = case.motion else {
-        return Err("the tuned law follows joint trajectories".into());
-    };
-    let Sampling::Period(h) = case.sampling else {
-        return Err("the tuned law is sampled".into());
-    };
+    let (trajectory, h) = joint_and_sampled(case)?;
     let gains = tuning(model, settings)?;
     let start = trajectory.sample(0.0);
     let (dq, dqd) = (case.q0 - start.q, -start.qd);
@@ -221,12 +216,7 @@ where
     M: Manipulator<N, P> + Clone,
     MP: Manipulator<N, PP>,
 {
-    let Motion::Joint(trajectory) = case.motion else {
-        return Err("joint trajectories only".into());
-    };
-    let Sampling::Period(h) = case.sampling else {
-        return Err("sampled only".into());
-    };
+    let (trajectory, h) = joint_and_sampled(case)?;
     let gains = Gains::decoupled(bandwidth, 1.0).map_err(|e| e.to_string())?;
     let reference = JointTrajectory(move |t| trajectory.sample(t));
     let ct =
@@ -493,6 +483,20 @@ impl NamSettings {
     }
 }
 
+/// The joint trajectory and sample period of `case`: the tuned runs follow joint trajectories,
+/// sampled.
+fn joint_and_sampled<const N: usize, const P: usize>(
+    case: &Case<N, P>,
+) -> Result<(Trajectory<N>, f64), String> {
+    let Motion::Joint(trajectory) = case.motion else {
+        return Err("the tuned laws follow joint trajectories".into());
+    };
+    let Sampling::Period(h) = case.sampling else {
+        return Err("the tuned laws are sampled".into());
+    };
+    Ok((trajectory, h))
+}
+
 /// Runs Nam's law (implicit sampled update, predicted midpoint) with `settings` in `case`.
 pub fn run_nam<M, MP, const N: usize, const PP: usize, const P: usize>(
     model: &M,
@@ -506,12 +510,7 @@ where
 {
     use dynreg::control::nam::{Nam, NamConfig};
     use dynreg::control::robust::{Leakage, Modifications, ParameterBox, PhysicalSet};
-    let Motion::Joint(trajectory) = case.motion else {
-        return Err("joint trajectories only".into());
-    };
-    let Sampling::Period(h) = case.sampling else {
-        return Err("sampled only".into());
-    };
+    let (trajectory, h) = joint_and_sampled(case)?;
     let gains = Gains::decoupled(settings.bandwidth, 1.0).map_err(|e| e.to_string())?;
     let mut cfg = NamConfig::new(gains, settings.kappa, case.lambda_hat0);
     let nominal = model.nominal();
