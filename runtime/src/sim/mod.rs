@@ -2,7 +2,8 @@
 //! continuous-time controller (plant and controller states integrated together,
 //! [`run_continuous`]) or by a sampled-data controller (plant integrated between samples with τ
 //! held, [`run_sampled`]), by adaptive Dormand–Prince 5(4) whose steps land exactly on the output
-//! grid, so every record is a step end. [`SimConfig`] adds measurement noise, a velocity
+//! grid, so every record is a step end; the plant's Coulomb friction is regularized so that the
+//! integrator crosses q̇ = 0 ([`Friction`], [`plant`]). [`SimConfig`] adds measurement noise, a velocity
 //! differenced from the measured q, torque limits and a run-away guard; the plant can change its
 //! parameters at a time ([`Plant::with_change`]); [`window`] gives error and effort metrics.
 
@@ -12,7 +13,7 @@ pub mod plant;
 
 pub use integrator::{DormandPrince, IntegratorError, Stats, Tolerances};
 pub use metrics::{WindowMetrics, window};
-pub use plant::Plant;
+pub use plant::{Friction, Plant, REGULARIZATION_VELOCITY, coulomb_torques};
 
 use crate::control::reference::TaskSelection;
 use crate::control::{ContinuousController, SampledController, Status};
@@ -253,6 +254,17 @@ fn check<const N: usize>(config: &SimConfig<N>) -> Result<usize, SimError> {
     Ok((config.t_end / config.dt_out).round().max(1.0) as usize)
 }
 
+fn check_plant<M, const N: usize, const P: usize>(plant: &Plant<M, N, P>) -> Result<(), SimError> {
+    match plant.friction {
+        Friction::Regularized { velocity } if !(velocity.is_finite() && velocity > 0.0) => {
+            Err(SimError::Config(
+                "plant friction: the regularization velocity must be finite and positive",
+            ))
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Runs a continuous-time controller from (q0, q̇0) at t = 0 on `plant` (controller with PC
 /// parameters, plant with PP).
 pub fn run_continuous<M, C, const N: usize, const PP: usize, const PC: usize>(
@@ -267,6 +279,7 @@ where
     C: ContinuousController<N, PC> + ?Sized,
 {
     let steps = check(config)?;
+    check_plant(plant)?;
     let task = config.task.as_ref();
     let dim = 2 * N + controller.state_len();
     let mut y = std::vec![0.0; dim];
@@ -351,6 +364,7 @@ where
     C: SampledController<N, PC> + ?Sized,
 {
     check(config)?;
+    check_plant(plant)?;
     let task = config.task.as_ref();
     let h = controller.period();
     if !(h.is_finite() && h > 0.0) {
