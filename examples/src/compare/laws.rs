@@ -2,6 +2,7 @@
 //! law is changing that value.
 
 use super::profile;
+use crate::tuned::{self, TunedLaw};
 use dynreg::control::composite::{Composite, CompositeConfig, Estimator};
 use dynreg::control::computed_torque::ComputedTorque;
 use dynreg::control::gains::Gains;
@@ -10,6 +11,7 @@ use dynreg::control::nam::{DiscreteUpdate, Nam, NamConfig};
 use dynreg::control::reference::Reference;
 use dynreg::control::robust::{DeadZone, Leakage, Modifications, Saturation};
 use dynreg::control::slotine_li::{SlotineLi, SlotineLiConfig};
+use dynreg::control::tuning::{self, ModelTuning, TuningSettings};
 use dynreg::control::{ContinuousController, SampledController};
 use dynreg::linalg::min_eigen;
 use dynreg::{Manipulator, Vector};
@@ -110,6 +112,15 @@ pub struct Tuning {
     pub sigma: f64,
     /// Width of a dead zone on the adaptation error in the robust laws (0: off).
     pub dead_zone: f64,
+    /// The model-derived defaults (true unless a case sets gains by hand, as the paper's does):
+    /// Slotine–Li and the composite law's tracking take Λ, K_D, Γ and the normalized update
+    /// from [`ModelTuning::from_model`] at [`TuningSettings::at_bandwidth`]`(omega)` along the
+    /// tuned runs' reference ([`tuned::tuning`]), the composite law's least squares is
+    /// [`tuned::least_squares`] at g0 of [`TunedLaw::COMPOSITE`], and Nam's law uses the
+    /// relative metric Γ = [`tuning::nam_metric`]. `gamma` and the `composite_*` fields then
+    /// do not apply. False: Γ from [`profile::adaptation_gains`], K_D = ω·D(q_home), forward
+    /// Euler, Nam's Γ = I.
+    pub model_tuned: bool,
 }
 
 impl Default for Tuning {
@@ -128,6 +139,7 @@ impl Default for Tuning {
             mass_matrix_margin: 1e-3,
             sigma: 0.0,
             dead_zone: 0.0,
+            model_tuned: true,
         }
     }
 }
@@ -197,20 +209,34 @@ fn feedback_gains<const N: usize>(tuning: &Tuning) -> Result<Gains<N>, String> {
     Gains::decoupled(tuning.omega, tuning.zeta).map_err(|e| format!("gains: {e}"))
 }
 
+/// The model-derived gains of `model` at the harness's bandwidth (see [`Tuning::model_tuned`]).
+fn model_tuning<M: Manipulator<N, P>, const N: usize, const P: usize>(
+    model: &M,
+    tuning: &Tuning,
+) -> Result<ModelTuning<N, P>, String> {
+    tuned::tuning(model, TuningSettings::at_bandwidth(tuning.omega))
+        .map_err(|e| format!("model tuning: {e}"))
+}
+
 fn slotine_li_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
     law: Law,
     model: &M,
     tuning: &Tuning,
     lambda_hat0: &Vector<P>,
     torque_limit: Option<&Vector<N>>,
-) -> SlotineLiConfig<N, P> {
-    let mut cfg = SlotineLiConfig::new(tuning.omega, 1.0, 1.0, *lambda_hat0);
-    cfg.kd = profile::home_inertia(model) * tuning.omega;
-    cfg.gamma = profile::adaptation_gains(model, tuning.gamma, tuning.omega);
+) -> Result<SlotineLiConfig<N, P>, String> {
+    let mut cfg = if tuning.model_tuned {
+        model_tuning(model, tuning)?.slotine_li_config(lambda_hat0)
+    } else {
+        let mut cfg = SlotineLiConfig::new(tuning.omega, 1.0, 1.0, *lambda_hat0);
+        cfg.kd = profile::home_inertia(model) * tuning.omega;
+        cfg.gamma = profile::adaptation_gains(model, tuning.gamma, tuning.omega);
+        cfg
+    };
     cfg.modifications = modifications(law, model, tuning, torque_limit);
     // Resolves the paper's reference form (q_d = H_t(v)) with the same K as Nam's law.
     cfg.reference_gains = feedback_gains(tuning).ok();
-    cfg
+    Ok(cfg)
 }
 
 fn composite_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
@@ -219,8 +245,15 @@ fn composite_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
     tuning: &Tuning,
     lambda_hat0: &Vector<P>,
     torque_limit: Option<&Vector<N>>,
-) -> CompositeConfig<N, P> {
-    let tracking = slotine_li_config(law, model, tuning, lambda_hat0, torque_limit);
+) -> Result<CompositeConfig<N, P>, String> {
+    let tracking = slotine_li_config(law, model, tuning, lambda_hat0, torque_limit)?;
+    if tuning.model_tuned {
+        let TunedLaw::CompositeLeastSquares { initial_gain } = TunedLaw::COMPOSITE else {
+            unreachable!("TunedLaw::COMPOSITE is the composite law")
+        };
+        let estimator = tuned::least_squares(&tracking.gamma, initial_gain);
+        return Ok(CompositeConfig::new(tracking, estimator));
+    }
     let initial_trace = tuning.composite_initial_gain * tracking.gamma.sum();
     let mut cfg = CompositeConfig::new(
         tracking,
@@ -234,7 +267,7 @@ fn composite_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
     // Normalize by the torque scale of the arm so m stays O(1) for typical regressors.
     let scale = profile::parameter_scale(model).norm().max(1e-9);
     cfg.normalization = 1.0 / (scale * scale);
-    cfg
+    Ok(cfg)
 }
 
 fn nam_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
@@ -248,6 +281,9 @@ fn nam_config<M: Manipulator<N, P>, const N: usize, const P: usize>(
     cfg.delta0 = tuning.delta0;
     cfg.update = DiscreteUpdate::Implicit;
     cfg.modifications = modifications(law, model, tuning, torque_limit);
+    if tuning.model_tuned {
+        cfg.gamma = tuning::nam_metric::<M, N, P>(&model.nominal());
+    }
     Ok(cfg)
 }
 
@@ -308,11 +344,11 @@ where
             boxed_sampled(Nam::new(model, cfg), reference, h)
         }
         Law::SlotineLi | Law::SlotineLiRobust => {
-            let cfg = slotine_li_config(law, &model, tuning, lambda_hat0, torque_limit);
+            let cfg = slotine_li_config(law, &model, tuning, lambda_hat0, torque_limit)?;
             boxed_sampled(SlotineLi::new(model, cfg), reference, h)
         }
         Law::Composite | Law::CompositeRobust => {
-            let cfg = composite_config(law, &model, tuning, lambda_hat0, torque_limit);
+            let cfg = composite_config(law, &model, tuning, lambda_hat0, torque_limit)?;
             boxed_sampled(Composite::new(model, cfg), reference, h)
         }
     }
@@ -341,11 +377,11 @@ where
             boxed_continuous(Nam::new(model, cfg), reference)
         }
         Law::SlotineLi | Law::SlotineLiRobust => {
-            let cfg = slotine_li_config(law, &model, tuning, lambda_hat0, torque_limit);
+            let cfg = slotine_li_config(law, &model, tuning, lambda_hat0, torque_limit)?;
             boxed_continuous(SlotineLi::new(model, cfg), reference)
         }
         Law::Composite | Law::CompositeRobust => {
-            let cfg = composite_config(law, &model, tuning, lambda_hat0, torque_limit);
+            let cfg = composite_config(law, &model, tuning, lambda_hat0, torque_limit)?;
             boxed_continuous(Composite::new(model, cfg), reference)
         }
     }

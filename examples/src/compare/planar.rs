@@ -43,6 +43,8 @@ pub fn paper_point_mass_case(base: &Scenario<2, 2>, tuning: &Tuning) -> (Case<2,
         omega: core::f64::consts::SQRT_2,
         zeta: core::f64::consts::FRAC_1_SQRT_2,
         kappa: scenario::KAPPA,
+        // The paper's gains, not the model-derived ones.
+        model_tuned: false,
         ..*tuning
     };
     (case, paper)
