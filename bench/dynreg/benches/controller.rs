@@ -1,5 +1,6 @@
-//! One step of the sampled-data Nam controller and of sampled Slotine–Li (forward Euler and
-//! the normalized update) (h = 1 ms) on the generated models, at the
+//! One step of the sampled-data Nam controller, of sampled Slotine–Li (forward Euler and the
+//! normalized update), of the composite law (least squares over the tuned Slotine–Li
+//! configuration) and of computed torque (h = 1 ms) on the generated models, at the
 //! measurements of bench/states/NAME.txt. Each iteration runs one step per state (K steps);
 //! bench/table.py divides by K. The model is robots/panda: all 70 standard parameters uncertain.
 
@@ -149,9 +150,94 @@ fn bench_slotine_li<const N: usize, const P: usize, M: Manipulator<N, P> + Clone
     g.finish();
 }
 
+/// One step of the composite law (least squares, G(0) = 10·Γ, forgetting 1/s, the gains of
+/// `control::tuning` at ω = 60 rad/s with the normalized update, as the arms sweep runs it) and
+/// of computed torque at the same bandwidth.
+fn bench_composite_and_computed_torque<
+    const N: usize,
+    const P: usize,
+    M: Manipulator<N, P> + Clone,
+>(
+    c: &mut Criterion,
+    robot: &str,
+    model: &M,
+) {
+    use dynreg::control::composite::{Composite, CompositeConfig, Estimator};
+    use dynreg::control::computed_torque::ComputedTorque;
+    use dynreg::control::tuning::{ModelTuning, TuningSettings};
+    let states = read_states::<N>(robot);
+    let k = states.states.len();
+    let group = format!("{robot}_composite_computed_torque");
+    println!("meta {group} {} N={N} P={P} K={k}", M::NAME);
+    let mut g = c.benchmark_group(group);
+    dynreg_bench::flat(&mut g);
+    let q0 = states.states[0].q;
+    let reference = move || {
+        JointTrajectory(move |t: f64| JointSample {
+            q: q0.map(|x| x + 0.1 * t.sin()),
+            qd: Vector::<N>::from_element(0.1 * t.cos()),
+            qdd: Vector::<N>::from_element(-0.1 * t.sin()),
+        })
+    };
+    let samples: Vec<JointSample<N>> = states
+        .states
+        .iter()
+        .map(|x| JointSample {
+            q: x.q,
+            qd: x.qd,
+            qdd: Vector::<N>::zeros(),
+        })
+        .collect();
+    let gains = ModelTuning::from_model(
+        model,
+        &model.nominal(),
+        &q0,
+        &samples,
+        TuningSettings::at_bandwidth(60.0),
+    )
+    .expect("tuning");
+    let estimator = Estimator::LeastSquares {
+        initial_gain: 10.0,
+        forgetting: 1.0,
+        max_trace: 100.0 * gains.gamma.sum(),
+    };
+    let config = CompositeConfig::new(gains.slotine_li_config(&model.nominal()), estimator);
+    let mut composite = Controller::new(
+        Composite::new(model.clone(), config).expect("config"),
+        reference(),
+    )
+    .sampled(H)
+    .expect("period");
+    let ct_gains = Gains::decoupled(60.0, 1.0).expect("gains");
+    let mut computed_torque = Controller::new(
+        ComputedTorque::new(model.clone(), ct_gains, model.nominal()).expect("config"),
+        reference(),
+    )
+    .sampled(H)
+    .expect("period");
+    let controllers: [(&str, &mut dyn SampledController<N, P>); 2] = [
+        ("composite_step_least_squares", &mut composite),
+        ("computed_torque_step", &mut computed_torque),
+    ];
+    for (id, ctl) in controllers {
+        g.bench_function(id, |b| {
+            b.iter(|| {
+                ctl.reset(0.0, &states.states[0].q, &states.states[0].qd);
+                let mut t = 0.0;
+                for x in &states.states {
+                    black_box(&ctl.step(t, black_box(&x.q), black_box(&x.qd)));
+                    t += H;
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
 fn controller(c: &mut Criterion) {
     bench_step(c, "panda", &dynreg_robots::panda::Panda);
     bench_slotine_li(c, "panda", &dynreg_robots::panda::Panda);
+    bench_composite_and_computed_torque(c, "panda", &dynreg_robots::panda::Panda);
 }
 
 criterion_group! {
