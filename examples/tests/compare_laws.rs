@@ -236,3 +236,72 @@ fn rate_projection_never_lets_the_mass_matrix_constraint_decrease_on_its_boundar
     let raw_slope = (margin_of(&(lambda + rate * h)) - margin_of(&(lambda - rate * h))) / (2.0 * h);
     assert!(raw_slope < 0.0);
 }
+
+#[test]
+fn the_xarm7_with_its_coulomb_friction_is_simulated_to_the_end() {
+    // Every xArm7 joint has Coulomb friction (0.3–1 N·m, sign(q̇) in the model): with the sign
+    // the plant's integrator stalls at t = 0 (`arms --integration`); regularized, a 2 s run of
+    // computed torque at the true parameters (ω = 60 rad/s, 1 kHz) from run 0's offsets ends at
+    // 2 s, finite, without running away.
+    use dynreg::control::tuning::TuningSettings;
+    use dynreg::sim::Plant;
+    use dynreg_examples::tuned::{self, SweepSettings, TunedLaw};
+    use dynreg_robots::xarm7::Xarm7;
+    let settings = SweepSettings {
+        duration: 2.0,
+        law: TunedLaw::COMPOSITE,
+        tuning: TuningSettings::at_bandwidth(60.0),
+        ..SweepSettings::default()
+    };
+    let mut case = tuned::sweep_case(&Xarm7, &settings, 0);
+    let plant = Plant::new(Xarm7, profile::payload_truth(&Xarm7));
+    case.lambda_hat0 = plant.lambda;
+    assert!(plant.coulomb(&plant.lambda).iter().all(|&f| f > 0.29));
+    let trace = tuned::run_computed_torque(&Xarm7, &plant, &case, 60.0).unwrap();
+    assert!(trace.diverged_at.is_none());
+    let last = trace.samples.last().unwrap();
+    assert!((last.t - 2.0).abs() < 1e-9, "ended at {}", last.t);
+    assert!(
+        trace
+            .samples
+            .iter()
+            .all(|s| s.q.iter().chain(s.torque.iter()).all(|x| x.is_finite()))
+    );
+}
+
+#[test]
+fn the_harness_keeps_nam_from_running_away_on_the_panda_with_the_relative_metric() {
+    // The Panda's payload scenario (10 s, 1 kHz, 70 standard parameters): with the paper's
+    // Γ = I (`model_tuned: false`) plain Nam runs away (at 3.4 s); at the model-derived defaults
+    // it uses `tuning::nam_metric` and reaches the end, though without the projection it
+    // tracks poorly (max ‖q − q_d‖ 3.3 rad, D̂ falls back in 676 samples; docs/comparison.md).
+    use dynreg_robots::panda::Panda;
+    let scenarios = compare::scenarios(&Panda, 10.0);
+    let payload = &scenarios[0];
+    assert!(payload.case.name.starts_with("payload"));
+    let run = |model_tuned: bool| {
+        let tuning = Tuning {
+            model_tuned,
+            ..Tuning::for_model::<Panda, 7, 70>()
+        };
+        let trace = compare::run_law(
+            Law::Nam,
+            &Panda,
+            &payload.plant(&Panda),
+            &payload.case,
+            &tuning,
+            false,
+        )
+        .unwrap();
+        let end = trace.samples.last().map_or(0.0, |s| s.t);
+        (Metrics::of(&trace, payload.case.lambda_final.as_ref()), end)
+    };
+    let (euclidean, _) = run(false);
+    assert!(euclidean.diverged_at.is_some(), "{euclidean:?}");
+    let (relative, end) = run(true);
+    assert!(
+        relative.finite && relative.diverged_at.is_none(),
+        "{relative:?}"
+    );
+    assert!((end - 10.0).abs() < 1e-9, "ended at {end}");
+}
