@@ -167,9 +167,9 @@ impl<const N: usize, const P: usize> NamConfig<N, P> {
 
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(self.kappa.is_finite() && self.kappa >= 0.0)
-            || !self.gamma.iter().all(|g| g.is_finite() && *g > 0.0)
-        {
+        let kappa_ok = self.kappa.is_finite() && self.kappa >= 0.0;
+        let metric_ok = self.gamma.iter().all(|g| g.is_finite() && *g > 0.0);
+        if !(kappa_ok && metric_ok) {
             return Err(ConfigError::AdaptationGain);
         }
         if !(self.delta0.is_finite() && self.delta0 > 0.0) {
