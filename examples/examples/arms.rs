@@ -340,7 +340,7 @@ fn integration_study(
             .map(|x| format!("{x:.2e}"))
             .collect::<Vec<_>>()
     );
-    per_sample.sort_by(|a, b| b.1.cmp(&a.1));
+    per_sample.sort_by_key(|s| std::cmp::Reverse(s.1));
     for (t, steps, reversed) in per_sample.iter().take(5) {
         println!("  t = {t:.3} s: {steps} steps, q̇ changed sign on joints {reversed:?}");
     }
