@@ -166,6 +166,21 @@ impl Model {
         bodies
     }
 
+    /// Standard parameters of the links fixed to the root, merged, about the root frame origin in
+    /// the root frame: the base body of a floating model (zero for a fixed base's dynamics).
+    pub fn root_params(&self) -> StandardParams {
+        let poses = self.link_poses_in_body();
+        self.links
+            .iter()
+            .zip(&poses)
+            .filter(|(link, _)| link.body.is_none())
+            .filter_map(|(link, pose)| {
+                let inertial = link.inertial.as_ref()?;
+                Some(StandardParams::from_inertial(inertial).transformed(pose))
+            })
+            .fold(StandardParams::default(), |sum, p| sum.add(&p))
+    }
+
     /// Index into `links` of the link with this name.
     pub fn link_index(&self, name: &str) -> Option<usize> {
         self.links.iter().position(|l| l.name == name)

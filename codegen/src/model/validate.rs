@@ -308,6 +308,42 @@ fn check_inertial(
     Ok(())
 }
 
+/// The checks a floating base adds. The links fixed to the root move with it, so their inertias
+/// must be physical (an error, where a fixed base only warns), and together (the base body) they
+/// must have mass and a positive definite rotational inertia about their centre of mass: else a
+/// joint at the root turning or sliding one way while the base moves the other way moves nothing
+/// (D singular), and a robot without joints has no inertia along some motion.
+pub fn check_floating_base(model: &Model) -> Result<(), ModelError> {
+    let mut ignored = Vec::new();
+    for link in model.links.iter().filter(|l| l.body.is_none()) {
+        if let Some(inertial) = &link.inertial {
+            check_inertial(inertial, &link.name, false, &model.source, &mut ignored)?;
+        }
+    }
+    let base = model.root_params();
+    let positive = base.mass > 0.0 && {
+        let c = base.first_moment / base.mass;
+        let s = super::geometry::skew(&c);
+        let about_com = base.inertia + s * s * base.mass;
+        let tol = INERTIA_TOLERANCE * about_com.amax() + INERTIA_TOLERANCE_FLOOR;
+        about_com.symmetric_eigenvalues().min() > tol
+    };
+    if !positive {
+        let root = model.links.first().map_or("", |l| l.name.as_str());
+        return Err(plain_error(
+            &model.source,
+            &format!(
+                "a floating base needs mass and a positive definite rotational inertia in link \
+                 `{}` and the links fixed to it (the base body has mass {:e}); D would be \
+                 singular",
+                short(root),
+                base.mass
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Eigenvalues, ascending, of the symmetric matrix [[d0, o0, o1], [o0, d1, o2], [o1, o2, d2]]
 /// given as [d0, d1, d2, o0, o1, o2]; closed form (no iteration), finite for finite input.
 pub(crate) fn symmetric_eigenvalues(m: [f64; 6]) -> [f64; 3] {

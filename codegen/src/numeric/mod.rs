@@ -8,6 +8,7 @@
 //! - [`rnea`]: inverse dynamics by recursive Newton–Euler.
 //! - [`crba`]: the mass matrix by composite rigid bodies (independent of RNEA).
 //! - [`regressor`]: the standard-parameter regressor Y, τ = Y·params.
+//! - [`floating`]: [`FloatingRobot`], the same on a free-flyer base (Pinocchio's convention).
 //!
 //! Frames and orders: the world frame is the root link's frame. Joint vectors (q, q̇, q̈, τ) have
 //! length n = [`Robot::dof`] in the model's joint order (`Model::dofs`). Body b is the child link
@@ -24,6 +25,7 @@
 //! in nalgebra. Check user input first (the `dynreg eval` command does).
 
 pub mod crba;
+pub mod floating;
 pub mod kinematics;
 pub mod regressor;
 pub mod rnea;
@@ -33,6 +35,8 @@ pub mod tree;
 use crate::model::{Coupling, Model, StandardParams};
 use nalgebra::{DMatrix, DVector, Isometry3, Vector3, Vector6};
 use tree::Tree;
+
+pub use floating::FloatingRobot;
 
 /// Why a robot could not be built or a frame not found.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

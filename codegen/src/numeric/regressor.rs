@@ -4,7 +4,7 @@
 //! body i's block is the torque that body i alone would need if its parameters were the k-th
 //! unit vector: that body force carried to each supporting joint and projected on its axis.
 
-use super::rnea::{body_force, body_velocities_accelerations};
+use super::rnea::{RootMotion, body_force, body_velocities_accelerations_from};
 use super::spatial::force_to_parent;
 use super::tree::Tree;
 use crate::model::StandardParams;
@@ -19,9 +19,23 @@ pub fn regressor(
     a: &[f64],
     gravity: &Vector3<f64>,
 ) -> DMatrix<f64> {
+    regressor_from(tree, q, v, a, &RootMotion::fixed(gravity)).0
+}
+
+/// [`regressor`] for a root moving with `root`: the joint rows, and the 6×10n rows of the spatial
+/// force on the root ([force; moment] about the root origin, in the root frame, as
+/// [`super::rnea::rnea_from`] returns it).
+pub fn regressor_from(
+    tree: &Tree,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    root: &RootMotion,
+) -> (DMatrix<f64>, DMatrix<f64>) {
     let n = tree.body_count();
-    let (vel, acc) = body_velocities_accelerations(tree, q, v, a, gravity);
+    let (vel, acc) = body_velocities_accelerations_from(tree, q, v, a, root);
     let mut y = DMatrix::zeros(n, 10 * n);
+    let mut y_root = DMatrix::zeros(6, 10 * n);
     for body in 0..n {
         for k in 0..10 {
             let mut unit = [0.0; 10];
@@ -31,15 +45,17 @@ pub fn regressor(
             loop {
                 let joint = &tree.joints[j];
                 y[(j, 10 * body + k)] = joint.subspace().dot(&f);
+                f = force_to_parent(&joint.pose(q[j]), &f);
                 match joint.parent {
-                    Some(p) => {
-                        f = force_to_parent(&joint.pose(q[j]), &f);
-                        j = p;
-                    }
+                    Some(p) => j = p,
                     None => break,
                 }
             }
+            for r in 0..3 {
+                y_root[(r, 10 * body + k)] = f.linear[r];
+                y_root[(3 + r, 10 * body + k)] = f.angular[r];
+            }
         }
     }
-    y
+    (y, y_root)
 }

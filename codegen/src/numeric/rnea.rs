@@ -18,9 +18,41 @@ pub fn body_velocities_accelerations(
     a: &[f64],
     gravity: &Vector3<f64>,
 ) -> (Vec<Motion>, Vec<Motion>) {
+    let root = RootMotion::fixed(gravity);
+    body_velocities_accelerations_from(tree, q, v, a, &root)
+}
+
+/// The motion of the tree's root frame (the root link's frame), in that frame: what the bodies
+/// fixed to the root (parent `None`) move with.
+#[derive(Clone, Copy, Debug)]
+pub struct RootMotion {
+    /// Spatial velocity of the root.
+    pub velocity: Motion,
+    /// Spatial acceleration of the root, the fictitious −g of gravity included.
+    pub acceleration: Motion,
+}
+
+impl RootMotion {
+    /// A root fixed in the world: at rest, accelerating by −g (world frame = root frame).
+    pub fn fixed(gravity: &Vector3<f64>) -> Self {
+        RootMotion {
+            velocity: Motion::zero(),
+            acceleration: Motion::new(Vector3::zeros(), -gravity),
+        }
+    }
+}
+
+/// [`body_velocities_accelerations`] for a root moving with `root`.
+pub fn body_velocities_accelerations_from(
+    tree: &Tree,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    root: &RootMotion,
+) -> (Vec<Motion>, Vec<Motion>) {
     let n = tree.body_count();
-    let base_velocity = Motion::zero();
-    let base_acceleration = Motion::new(Vector3::zeros(), -gravity);
+    let base_velocity = root.velocity;
+    let base_acceleration = root.acceleration;
     let mut vel: Vec<Motion> = Vec::with_capacity(n);
     let mut acc: Vec<Motion> = Vec::with_capacity(n);
     for (i, joint) in tree.joints.iter().enumerate() {
@@ -54,20 +86,35 @@ pub fn rnea(
     a: &[f64],
     gravity: &Vector3<f64>,
 ) -> DVector<f64> {
+    rnea_from(tree, params, q, v, a, &RootMotion::fixed(gravity)).0
+}
+
+/// [`rnea`] for a root moving with `root`: the joint torques and the spatial force the bodies
+/// exert on the root (the sum of what each joint fixed to the root transmits), in the root frame.
+pub fn rnea_from(
+    tree: &Tree,
+    params: &[StandardParams],
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    root: &RootMotion,
+) -> (DVector<f64>, Force) {
     let n = tree.body_count();
-    let (vel, acc) = body_velocities_accelerations(tree, q, v, a, gravity);
+    let (vel, acc) = body_velocities_accelerations_from(tree, q, v, a, root);
     let mut forces: Vec<Force> = (0..n)
         .map(|i| body_force(&params[i], &vel[i], &acc[i]))
         .collect();
     let mut tau = DVector::zeros(n);
+    let mut on_root = Force::zero();
     // Children come after parents, so a reverse sweep has collected every subtree's force.
     for i in (0..n).rev() {
         let joint = &tree.joints[i];
         tau[i] = joint.subspace().dot(&forces[i]);
-        if let Some(p) = joint.parent {
-            let f = force_to_parent(&joint.pose(q[i]), &forces[i]);
-            forces[p] += f;
+        let f = force_to_parent(&joint.pose(q[i]), &forces[i]);
+        match joint.parent {
+            Some(p) => forces[p] += f,
+            None => on_root += f,
         }
     }
-    tau
+    (tau, on_root)
 }
