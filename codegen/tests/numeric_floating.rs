@@ -399,13 +399,15 @@ fn bad_input_is_refused() {
     let i = point.links[1].inertial.as_mut().unwrap();
     (i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     assert!(FloatingRobot::new(&point, GRAVITY).is_err());
-    // A root inertia that only warns on a fixed base is an error once the base moves.
+    // The merged base body must be physical: a rod-like inertia is not. (Each link fixed to the
+    // root is not checked on its own: tiago_no_hand's antennas and anymal's dummy `base` have
+    // placeholder inertias, and both float; see the Pinocchio fixtures.)
     let mut bad = single_body(1.0, [0.0; 3]);
     let i = bad.links[1].inertial.as_mut().unwrap();
-    (i.ixx, i.iyy, i.izz) = (1.0, 0.1, 0.1);
+    (i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz) = (1.0, 0.0, 0.0, 0.1, 0.0, 0.1);
     let e = FloatingRobot::new(&bad, GRAVITY).unwrap_err().to_string();
     assert!(
-        e.contains("link `block`") && e.contains("triangle inequality"),
+        e.contains("link `base`") && e.contains("triangle inequality"),
         "{e}"
     );
 }

@@ -1,10 +1,12 @@
 //! The numeric dynamics against Pinocchio: every tests/fixtures/*.json and
 //! tests/fixtures/mimic/*.json (URDFs with mimic joints that have no generated model), written by
-//! tools/pinocchio_fixtures.py, is loaded with the URDF it names and compared point by point.
+//! tools/pinocchio_fixtures.py, and every tests/fixtures/floating/*.json (free-flyer models,
+//! tools/pinocchio_floating_fixtures.py) is loaded with the URDF it names and compared point by
+//! point.
 
-use dynreg_codegen::model::load_urdf;
-use dynreg_codegen::numeric::Robot;
-use nalgebra::DMatrix;
+use dynreg_codegen::model::{Model, load_urdf};
+use dynreg_codegen::numeric::{FloatingRobot, NumericError, Robot};
+use nalgebra::{DMatrix, DVector, Isometry3};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
@@ -13,15 +15,19 @@ const FIXTURES: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/fixtures")
 const TOL: f64 = 1e-9;
 
 fn fixture_files() -> Vec<PathBuf> {
-    let mut files: Vec<PathBuf> = [FIXTURES.to_string(), format!("{FIXTURES}/mimic")]
-        .iter()
-        .flat_map(|folder| {
-            std::fs::read_dir(folder)
-                .unwrap_or_else(|e| panic!("cannot read {folder}: {e}"))
-                .map(|entry| entry.expect("directory entry").path())
-        })
-        .filter(|p| p.extension().is_some_and(|e| e == "json"))
-        .collect();
+    let mut files: Vec<PathBuf> = [
+        FIXTURES.to_string(),
+        format!("{FIXTURES}/mimic"),
+        format!("{FIXTURES}/floating"),
+    ]
+    .iter()
+    .flat_map(|folder| {
+        std::fs::read_dir(folder)
+            .unwrap_or_else(|e| panic!("cannot read {folder}: {e}"))
+            .map(|entry| entry.expect("directory entry").path())
+    })
+    .filter(|p| p.extension().is_some_and(|e| e == "json"))
+    .collect();
     files.sort();
     files
 }
@@ -85,6 +91,63 @@ fn column(v: Vec<f64>) -> DMatrix<f64> {
     DMatrix::from_column_slice(v.len(), 1, &v)
 }
 
+/// What the comparison reads of a fixed-base or a floating robot.
+trait Oracle: Sized {
+    fn new(model: &Model, gravity: [f64; 3]) -> Result<Self, NumericError>;
+    fn joint_names(&self) -> &[String];
+    fn link_names(&self) -> &[String];
+    fn params(&self) -> DVector<f64>;
+    fn mass_matrix(&self, q: &[f64]) -> DMatrix<f64>;
+    fn coriolis_and_friction(&self, q: &[f64], v: &[f64]) -> DVector<f64>;
+    fn gravity_torque(&self, q: &[f64]) -> DVector<f64>;
+    fn inverse_dynamics(&self, q: &[f64], v: &[f64], a: &[f64]) -> DVector<f64>;
+    fn regressor(&self, q: &[f64], v: &[f64], a: &[f64]) -> DMatrix<f64>;
+    fn frame_pose(&self, q: &[f64], link: &str) -> Result<Isometry3<f64>, NumericError>;
+    fn frame_jacobian(&self, q: &[f64], link: &str) -> Result<DMatrix<f64>, NumericError>;
+}
+
+macro_rules! oracle {
+    ($t:ty) => {
+        impl Oracle for $t {
+            fn new(model: &Model, gravity: [f64; 3]) -> Result<Self, NumericError> {
+                <$t>::new(model, gravity)
+            }
+            fn joint_names(&self) -> &[String] {
+                <$t>::joint_names(self)
+            }
+            fn link_names(&self) -> &[String] {
+                <$t>::link_names(self)
+            }
+            fn params(&self) -> DVector<f64> {
+                <$t>::params(self)
+            }
+            fn mass_matrix(&self, q: &[f64]) -> DMatrix<f64> {
+                <$t>::mass_matrix(self, q)
+            }
+            fn coriolis_and_friction(&self, q: &[f64], v: &[f64]) -> DVector<f64> {
+                <$t>::coriolis_and_friction(self, q, v)
+            }
+            fn gravity_torque(&self, q: &[f64]) -> DVector<f64> {
+                <$t>::gravity_torque(self, q)
+            }
+            fn inverse_dynamics(&self, q: &[f64], v: &[f64], a: &[f64]) -> DVector<f64> {
+                <$t>::inverse_dynamics(self, q, v, a)
+            }
+            fn regressor(&self, q: &[f64], v: &[f64], a: &[f64]) -> DMatrix<f64> {
+                <$t>::regressor(self, q, v, a)
+            }
+            fn frame_pose(&self, q: &[f64], link: &str) -> Result<Isometry3<f64>, NumericError> {
+                <$t>::frame_pose(self, q, link)
+            }
+            fn frame_jacobian(&self, q: &[f64], link: &str) -> Result<DMatrix<f64>, NumericError> {
+                <$t>::frame_jacobian(self, q, link)
+            }
+        }
+    };
+}
+oracle!(Robot);
+oracle!(FloatingRobot);
+
 fn check(path: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(path).expect("fixture readable");
     let fx: Value = serde_json::from_str(&text).expect("fixture is JSON");
@@ -93,8 +156,16 @@ fn check(path: &Path) -> Vec<String> {
         Ok(m) => m,
         Err(e) => return vec![format!("cannot load {}: {e}", urdf.display())],
     };
+    match fx["base"].as_str() {
+        Some("floating") => check_with::<FloatingRobot>(path, &fx, &model),
+        None => check_with::<Robot>(path, &fx, &model),
+        Some(other) => vec![format!("unknown base {other:?}")],
+    }
+}
+
+fn check_with<R: Oracle>(path: &Path, fx: &Value, model: &Model) -> Vec<String> {
     let g = numbers(&fx["gravity"], "gravity");
-    let robot = Robot::new(&model, [g[0], g[1], g[2]]).expect("robot from a valid model");
+    let robot = R::new(model, [g[0], g[1], g[2]]).expect("robot from a valid model");
     let mut errors = Vec::new();
 
     let names: Vec<String> = fx["joint_names"]
@@ -201,6 +272,14 @@ fn numeric_dynamics_match_pinocchio() {
     assert!(
         !files.is_empty(),
         "no fixtures in {FIXTURES}; run tools/pinocchio_fixtures.py"
+    );
+    let floating = files
+        .iter()
+        .filter(|f| f.parent().is_some_and(|d| d.ends_with("floating")))
+        .count();
+    assert!(
+        floating >= 5,
+        "{floating} floating-base fixtures, expected 5"
     );
     let mut failures = Vec::new();
     for file in &files {

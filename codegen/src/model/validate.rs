@@ -292,7 +292,8 @@ fn check_inertial(
         Some(message) if fixed_to_world => warnings.push(Warning {
             message: format!(
                 "link `{link}`: field `inertial inertia`: {message}; ignored, because the link \
-                 is fixed to the world"
+                 is fixed to the world (on a floating base only the merged base body is \
+                 checked)"
             ),
         }),
         Some(message) => return Err(e("inertial inertia", &message)),
@@ -308,40 +309,55 @@ fn check_inertial(
     Ok(())
 }
 
-/// The checks a floating base adds. The links fixed to the root move with it, so their inertias
-/// must be physical (an error, where a fixed base only warns), and together (the base body) they
-/// must have mass and a positive definite rotational inertia about their centre of mass: else a
-/// joint at the root turning or sliding one way while the base moves the other way moves nothing
-/// (D singular), and a robot without joints has no inertia along some motion.
+/// The check a floating base adds. The links fixed to the root move with it as one body, the
+/// base, so that body (not each link: URDFs often carry placeholder inertias on dummy root links,
+/// which stay warnings) must be physical and, more, have mass and a positive definite rotational
+/// inertia about its centre of mass: else a joint at the root turning or sliding one way while
+/// the base moves the other way moves nothing (D singular), and a robot without joints has no
+/// inertia along some motion.
 pub fn check_floating_base(model: &Model) -> Result<(), ModelError> {
-    let mut ignored = Vec::new();
-    for link in model.links.iter().filter(|l| l.body.is_none()) {
-        if let Some(inertial) = &link.inertial {
-            check_inertial(inertial, &link.name, false, &model.source, &mut ignored)?;
-        }
-    }
     let base = model.root_params();
-    let positive = base.mass > 0.0 && {
+    let root = model.links.first().map_or("", |l| l.name.as_str());
+    let problem = if base.mass > 0.0 {
         let c = base.first_moment / base.mass;
         let s = super::geometry::skew(&c);
-        let about_com = base.inertia + s * s * base.mass;
-        let tol = INERTIA_TOLERANCE * about_com.amax() + INERTIA_TOLERANCE_FLOOR;
-        about_com.symmetric_eigenvalues().min() > tol
+        // Symmetric by construction; the eigenvalue routine reads the upper triangle.
+        let i = base.inertia + s * s * base.mass;
+        let [a, b, c] = symmetric_eigenvalues([
+            i[(0, 0)],
+            i[(1, 1)],
+            i[(2, 2)],
+            i[(0, 1)],
+            i[(0, 2)],
+            i[(1, 2)],
+        ]);
+        let tol = INERTIA_TOLERANCE * i.amax() + INERTIA_TOLERANCE_FLOOR;
+        if a <= tol {
+            Some(format!(
+                "its rotational inertia about its centre of mass is not positive definite \
+                 (principal moments {a:.6e}, {b:.6e}, {c:.6e})"
+            ))
+        } else if c > a + b + tol {
+            Some(format!(
+                "its principal moments {a:.6e}, {b:.6e}, {c:.6e} violate the triangle inequality"
+            ))
+        } else {
+            None
+        }
+    } else {
+        Some(format!("it has mass {:e}", base.mass))
     };
-    if !positive {
-        let root = model.links.first().map_or("", |l| l.name.as_str());
-        return Err(plain_error(
+    match problem {
+        Some(problem) => Err(plain_error(
             &model.source,
             &format!(
                 "a floating base needs mass and a positive definite rotational inertia in link \
-                 `{}` and the links fixed to it (the base body has mass {:e}); D would be \
-                 singular",
-                short(root),
-                base.mass
+                 `{}` and the links fixed to it (the base body), else D is singular; {problem}",
+                short(root)
             ),
-        ));
+        )),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 /// Eigenvalues, ascending, of the symmetric matrix [[d0, o0, o1], [o0, d1, o2], [o1, o2, d2]]
