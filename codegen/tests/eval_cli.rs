@@ -304,3 +304,145 @@ fn bad_input_is_an_error() {
     let stderr = run_err(&[good, "--points", good]);
     assert!(stderr.contains("error"), "{stderr}");
 }
+
+/// Feeds every floating-base Pinocchio fixture to `dynreg eval --floating` (each point's q, v, a;
+/// every frame in turn would be slow, so the last one) and compares all it prints, 1e-9 relative.
+#[test]
+fn floating_fixtures_agree_through_eval() {
+    let folder = Path::new(REPO).join("tests/fixtures/floating");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&folder)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    files.sort();
+    assert!(
+        files.len() >= 5,
+        "floating fixtures missing in {}",
+        folder.display()
+    );
+    for fixture in files {
+        let fx: Value = serde_json::from_str(&std::fs::read_to_string(&fixture).unwrap()).unwrap();
+        let urdf = Path::new(REPO).join(fx["urdf"].as_str().unwrap());
+        let frame = fx["points"][0]["frames"]
+            .as_array()
+            .unwrap()
+            .last()
+            .unwrap()["frame"]
+            .as_str()
+            .unwrap()
+            .to_string();
+        let out = run_ok(&[
+            urdf.to_str().unwrap(),
+            "--points",
+            fixture.to_str().unwrap(),
+            "--floating",
+            "--frame",
+            &frame,
+        ]);
+        let name = fixture.file_name().unwrap().to_string_lossy().into_owned();
+        let n = fx["joint_names"].as_array().unwrap().len();
+        assert_eq!(out["base"], "floating", "{name}");
+        assert_eq!(
+            (out["nq"].as_u64(), out["nv"].as_u64()),
+            (Some(7 + n as u64), Some(6 + n as u64))
+        );
+        let close = |what: &str, a: &[f64], b: &[f64]| {
+            assert_eq!(a.len(), b.len(), "{name} {what}: lengths");
+            for (i, (x, y)) in a.iter().zip(b).enumerate() {
+                assert!(
+                    (x - y).abs() <= 1e-9 * y.abs().max(1.0),
+                    "{name} {what}[{i}]: {x} vs Pinocchio {y}"
+                );
+            }
+        };
+        close("params", &numbers(&out["params"]), &numbers(&fx["params"]));
+        for (theirs, ours) in fx["points"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(out["points"].as_array().unwrap())
+        {
+            for key in ["c", "g", "tau"] {
+                close(key, &numbers(&ours[key]), &numbers(&theirs[key]));
+            }
+            for key in ["M", "Y"] {
+                close(
+                    key,
+                    &matrix_rows(&ours[key]).concat(),
+                    &matrix_rows(&theirs[key]).concat(),
+                );
+            }
+            let f = theirs["frames"].as_array().unwrap().last().unwrap();
+            close("p", &numbers(&ours["fk"]["p"]), &numbers(&f["p"]));
+            close(
+                "R",
+                &matrix_rows(&ours["fk"]["R"]).concat(),
+                &matrix_rows(&f["R"]).concat(),
+            );
+            close(
+                "J",
+                &matrix_rows(&ours["J"]).concat(),
+                &matrix_rows(&f["J"]).concat(),
+            );
+        }
+    }
+}
+
+#[test]
+fn floating_bad_input_is_an_error() {
+    let ur5 = urdf("ur5");
+    let ur5 = ur5.to_str().unwrap();
+    let zeros = |k: usize| format!("[{}]", vec!["0"; k].join(","));
+    let point = |q: &str, v: &str| format!(r#"{{"points":[{{"q":{q},"v":{v},"a":{v}}}]}}"#);
+    let unit_q = "[0,0,0, 0,0,0,1, 0,0,0,0,0,0]";
+    let cases = [
+        (
+            "fixed-length-q",
+            point(&zeros(6), &zeros(12)),
+            "points[0].q: has 6 entries, a floating robot with 6 joints has nq = 7 + 6 = 13",
+        ),
+        (
+            "short-v",
+            point(unit_q, &zeros(6)),
+            "points[0].v: has 6 entries, a floating robot with 6 joints has nv = 6 + 6 = 12",
+        ),
+        (
+            "zero-quaternion",
+            point(&zeros(13), &zeros(12)),
+            "points[0].q: the base quaternion q[3..7] = [0.0, 0.0, 0.0, 0.0] has norm 0, not 1",
+        ),
+        (
+            "long-quaternion",
+            point("[0,0,0, 0,0,0.6,0.8000001, 0,0,0,0,0,0]", &zeros(12)),
+            "divide it by its norm",
+        ),
+    ];
+    for (name, contents, expected) in cases {
+        let path = temp_file(name, &contents);
+        let stderr = run_err(&[ur5, "--floating", "--points", path.to_str().unwrap()]);
+        assert!(
+            stderr.contains(expected),
+            "{name}: expected `{expected}` in: {stderr}"
+        );
+    }
+    // A unit quaternion written to 17 digits is accepted.
+    let ok = temp_file(
+        "unit",
+        &point("[0,0,0, 0,0,0.6,0.8, 0,0,0,0,0,0]", &zeros(12)),
+    );
+    let out = run_ok(&[ur5, "--floating", "--points", ok.to_str().unwrap()]);
+    assert_eq!(numbers(&out["points"][0]["tau"]).len(), 12);
+    // The gripper's root carries no mass: on a floating base D would be singular.
+    let gripper = urdf("gripper");
+    let path = temp_file("gripper", &point(&zeros(10), &zeros(9)));
+    let stderr = run_err(&[
+        gripper.to_str().unwrap(),
+        "--floating",
+        "--points",
+        path.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr.contains("--floating") && stderr.contains("a floating base needs mass"),
+        "{stderr}"
+    );
+}

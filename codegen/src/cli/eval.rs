@@ -1,15 +1,23 @@
-//! `dynreg eval ROBOT.urdf --points POINTS.json [--gravity GX GY GZ] [--frame LINK]`: the numeric
-//! dynamics at given states, as JSON on stdout.
+//! `dynreg eval ROBOT.urdf --points POINTS.json [--gravity GX GY GZ] [--frame LINK] [--floating]`:
+//! the numeric dynamics at given states, as JSON on stdout.
 //!
 //! Input: `{"points": [{"q": [..], "v": [..], "a": [..]}, ..]}`, each of length n in joint order
 //! (other keys are ignored, so a Pinocchio fixture can be fed back). Output:
 //! `{"joint_names", "gravity", "params", "points": [{"M", "c", "g", "tau", "Y", "fk": {"frame",
 //! "p", "R"}, "J"}]}` with matrices as arrays of rows; `c` is Coriolis and centrifugal without
 //! gravity, `tau` = M·a + c + g, `J` is 6×n at the frame origin, world-aligned, linear rows first.
+//!
+//! With `--floating` the root link floats (Pinocchio's free-flyer convention, see
+//! [`crate::numeric::floating`]): q has nq = 7 + n entries (base position, base quaternion
+//! x, y, z, w, joints), v and a have nv = 6 + n (base linear and angular velocity in the base
+//! frame, joints), every result has nv rows, the base first, and `params` the base body's 10
+//! first. A base quaternion whose norm is not 1 within 1e-10 is refused, not normalized: the
+//! generated functions read its entries as they are. The output adds `"base": "floating"`,
+//! `"nq"` and `"nv"`.
 
 use crate::model::{Model, load_urdf};
-use crate::numeric::Robot;
-use nalgebra::DMatrix;
+use crate::numeric::{FloatingRobot, NumericError, Robot};
+use nalgebra::{DMatrix, DVector, Isometry3};
 use serde_json::{Value, json};
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -29,6 +37,99 @@ pub struct Args {
     /// Link whose pose and Jacobian to report [default: the last link of the first chain].
     #[arg(long, value_name = "LINK")]
     pub frame: Option<String>,
+    /// Float the root link on a free-flyer joint: q = [position; quaternion x y z w; joints],
+    /// v and a = [base linear; base angular (base frame); joints].
+    #[arg(long)]
+    pub floating: bool,
+}
+
+/// The oracle `eval` runs: on a fixed or on a floating base.
+enum Oracle {
+    Fixed(Robot),
+    Floating(FloatingRobot),
+}
+
+/// Calls the method of whichever robot the oracle holds.
+macro_rules! either {
+    ($self:ident, $r:ident => $e:expr) => {
+        match $self {
+            Oracle::Fixed($r) => $e,
+            Oracle::Floating($r) => $e,
+        }
+    };
+}
+
+impl Oracle {
+    fn nq(&self) -> usize {
+        match self {
+            Oracle::Fixed(r) => r.dof(),
+            Oracle::Floating(r) => r.nq(),
+        }
+    }
+    fn nv(&self) -> usize {
+        match self {
+            Oracle::Fixed(r) => r.dof(),
+            Oracle::Floating(r) => r.nv(),
+        }
+    }
+    /// Bodies with parameters (the base included when it floats).
+    fn body_count(&self) -> usize {
+        either!(self, r => r.body_count())
+    }
+    fn joint_names(&self) -> &[String] {
+        either!(self, r => r.joint_names())
+    }
+    fn gravity(&self) -> [f64; 3] {
+        either!(self, r => r.gravity())
+    }
+    fn params(&self) -> DVector<f64> {
+        either!(self, r => r.params())
+    }
+    fn link_index(&self, name: &str) -> Result<usize, NumericError> {
+        either!(self, r => r.link_index(name))
+    }
+    fn mass_matrix(&self, q: &[f64]) -> DMatrix<f64> {
+        either!(self, r => r.mass_matrix(q))
+    }
+    fn coriolis_and_friction(&self, q: &[f64], v: &[f64]) -> DVector<f64> {
+        either!(self, r => r.coriolis_and_friction(q, v))
+    }
+    fn gravity_torque(&self, q: &[f64]) -> DVector<f64> {
+        either!(self, r => r.gravity_torque(q))
+    }
+    fn regressor(&self, q: &[f64], v: &[f64], a: &[f64]) -> DMatrix<f64> {
+        either!(self, r => r.regressor(q, v, a))
+    }
+    fn frame_pose(&self, q: &[f64], link: &str) -> Result<Isometry3<f64>, NumericError> {
+        either!(self, r => r.frame_pose(q, link))
+    }
+    fn frame_jacobian(&self, q: &[f64], link: &str) -> Result<DMatrix<f64>, NumericError> {
+        either!(self, r => r.frame_jacobian(q, link))
+    }
+    /// What a q of the wrong length should have had.
+    fn q_expected(&self) -> String {
+        match self {
+            Oracle::Fixed(r) => format!("the robot has {} joints", r.dof()),
+            Oracle::Floating(r) => format!(
+                "a floating robot with {} joints has nq = 7 + {} = {}",
+                r.joint_dof(),
+                r.joint_dof(),
+                r.nq()
+            ),
+        }
+    }
+    /// What a v or a of the wrong length should have had.
+    fn v_expected(&self) -> String {
+        match self {
+            Oracle::Fixed(r) => format!("the robot has {} joints", r.dof()),
+            Oracle::Floating(r) => format!(
+                "a floating robot with {} joints has nv = 6 + {} = {}",
+                r.joint_dof(),
+                r.joint_dof(),
+                r.nv()
+            ),
+        }
+    }
 }
 
 /// Largest accepted points file (bytes), enforced while reading.
@@ -52,7 +153,7 @@ pub fn run(args: Args) -> Result<ExitCode, String> {
         Some(&[x, y, z]) => [x, y, z],
         Some(other) => return Err(format!("--gravity takes 3 numbers, got {}", other.len())),
     };
-    let n = model.dofs.len();
+    let n = model.dofs.len() + if args.floating { 6 } else { 0 };
     if n > MAX_EVAL_DOFS {
         return Err(format!(
             "{}: {n} degrees of freedom; eval handles at most {MAX_EVAL_DOFS} (its regressor \
@@ -60,7 +161,14 @@ pub fn run(args: Args) -> Result<ExitCode, String> {
             args.urdf.display()
         ));
     }
-    let robot = Robot::new(&model, gravity).map_err(|e| format!("--gravity: {e}"))?;
+    let fixed = Robot::new(&model, gravity).map_err(|e| format!("--gravity: {e}"))?;
+    let robot = if args.floating {
+        Oracle::Floating(
+            FloatingRobot::new(&model, gravity).map_err(|e| format!("--floating: {e}"))?,
+        )
+    } else {
+        Oracle::Fixed(fixed)
+    };
     let frame = match args.frame {
         Some(name) => {
             robot
@@ -73,7 +181,7 @@ pub fn run(args: Args) -> Result<ExitCode, String> {
     let shown = args.points.display();
     let text = crate::read::read_to_string_capped(&args.points, MAX_POINTS_BYTES, "points file")
         .map_err(|e| format!("{shown}: {e}"))?;
-    let points = parse_points(&text, robot.dof()).map_err(|e| format!("{shown}: {e}"))?;
+    let points = parse_points(&text, &robot).map_err(|e| format!("{shown}: {e}"))?;
     let numbers = points
         .len()
         .saturating_mul(output_numbers(n, robot.body_count()));
@@ -110,7 +218,7 @@ pub fn default_frame(model: &Model) -> String {
     model.links[link].name.clone()
 }
 
-fn parse_points(text: &str, n: usize) -> Result<Vec<Point>, String> {
+fn parse_points(text: &str, robot: &Oracle) -> Result<Vec<Point>, String> {
     let doc: Value = serde_json::from_str(text).map_err(|e| format!("invalid JSON: {e}"))?;
     let list = doc
         .get("points")
@@ -123,31 +231,34 @@ fn parse_points(text: &str, n: usize) -> Result<Vec<Point>, String> {
     list.iter()
         .enumerate()
         .map(|(i, p)| {
-            let field =
-                |key: &str| vector(p, key, n).map_err(|e| format!("points[{i}].{key}: {e}"));
+            let field = |key: &str, n: usize, expected: String| {
+                vector(p, key, n, &expected).map_err(|e| format!("points[{i}].{key}: {e}"))
+            };
             if !p.is_object() {
                 return Err(format!("points[{i}] is not an object"));
             }
-            Ok(Point {
-                q: field("q")?,
-                v: field("v")?,
-                a: field("a")?,
-            })
+            let point = Point {
+                q: field("q", robot.nq(), robot.q_expected())?,
+                v: field("v", robot.nv(), robot.v_expected())?,
+                a: field("a", robot.nv(), robot.v_expected())?,
+            };
+            if let Oracle::Floating(r) = robot {
+                r.check_quaternion(&point.q)
+                    .map_err(|e| format!("points[{i}].q: {e}"))?;
+            }
+            Ok(point)
         })
         .collect()
 }
 
-fn vector(point: &Value, key: &str, n: usize) -> Result<Vec<f64>, String> {
+fn vector(point: &Value, key: &str, n: usize, expected: &str) -> Result<Vec<f64>, String> {
     let items = point
         .get(key)
         .ok_or("missing")?
         .as_array()
         .ok_or("not an array of numbers")?;
     if items.len() != n {
-        return Err(format!(
-            "has {} entries, the robot has {n} joints",
-            items.len()
-        ));
+        return Err(format!("has {} entries, {expected}", items.len()));
     }
     items
         .iter()
@@ -163,7 +274,7 @@ fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
     m.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
 
-fn evaluate(robot: &Robot, frame: &str, points: &[Point]) -> Result<Value, String> {
+fn evaluate(robot: &Oracle, frame: &str, points: &[Point]) -> Result<Value, String> {
     let mut out = Vec::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
         let m = robot.mass_matrix(&p.q);
@@ -203,10 +314,16 @@ fn evaluate(robot: &Robot, frame: &str, points: &[Point]) -> Result<Value, Strin
             "J": rows(&jac),
         }));
     }
-    Ok(json!({
+    let mut doc = json!({
         "joint_names": robot.joint_names(),
         "gravity": robot.gravity(),
         "params": robot.params().as_slice(),
         "points": out,
-    }))
+    });
+    if let Oracle::Floating(_) = robot {
+        doc["base"] = json!("floating");
+        doc["nq"] = json!(robot.nq());
+        doc["nv"] = json!(robot.nv());
+    }
+    Ok(doc)
 }
