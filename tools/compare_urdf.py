@@ -2,7 +2,7 @@
 """Compare `dynreg eval` with Pinocchio on any fixed-base URDF, mimic joints included.
 
 Usage (from the repo root, after `cargo build --release -p dynreg-codegen`):
-    python3 tools/compare_urdf.py ROBOT.urdf [ROBOT.urdf ...]
+    python3 tools/compare_urdf.py [--floating] ROBOT.urdf [ROBOT.urdf ...]
 
 For each file: draws 5 random states, evaluates M, c, g, tau, Y and the pose and Jacobian of
 every link with both tools (joints matched by name), and prints the worst relative difference.
@@ -13,6 +13,11 @@ A URDF with mimic joints is loaded with `mimic=True` (its mimic chains flattened
 Pinocchio 4.1 needs); states are drawn over the degrees of freedom, and Y is compared with
 Gᵀ·Y_bodies of the same URDF with every joint independent (Pinocchio 4.1 has no regressor for
 mimic models).
+
+With `--floating` the root link floats: Pinocchio's model has a `JointModelFreeFlyer` root joint
+and dynreg runs `eval --floating`; states add a random base position and a unit quaternion
+(uniform on the sphere) and random base velocity and acceleration; Y includes the base body's
+columns and the six base rows. Mimic joints are not combined with a floating base here.
 """
 
 import json
@@ -28,6 +33,7 @@ import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from pinocchio_fixtures import coupling, flattened, sample, to_pin_q, urdf_tree  # noqa: E402
+from pinocchio_floating_fixtures import pin_q, random_base  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DYNREG = Path(os.environ.get("DYNREG", ROOT / "target" / "release" / "dynreg"))
@@ -100,14 +106,68 @@ def compare(path):
     return worst
 
 
+def compare_floating(path):
+    joints, links = urdf_tree(path)
+    if any(j["mimic"] is not None for j in joints):
+        raise ValueError("mimic joints on a floating base are not compared")
+    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    data = model.createData()
+    n = len(joints)
+    nv = 6 + n
+    jids = [model.getJointId(j["name"]) for j in joints]
+    perm = list(range(6)) + [model.idx_vs[jid] for jid in jids]
+    cols = list(range(10)) + [10 * (jid - 1) + k for jid in jids for k in range(10)]
+    rng = np.random.default_rng(zlib.crc32(("floating " + str(path)).encode()))
+    states = []
+    for _ in range(5):
+        base, quat = random_base(rng)
+        q, vj, aj = sample(rng, joints)
+        v = np.concatenate([rng.uniform(-2.0, 2.0, 6), vj])
+        a = np.concatenate([rng.uniform(-3.0, 3.0, 6), aj])
+        states.append((base, quat, q, v, a))
+    worst = {}
+    for link in links:
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump({"points": [{"q": list(np.concatenate([b, qu, q])), "v": list(v), "a": list(a)}
+                                  for b, qu, q, v, a in states]}, f)
+        run = subprocess.run([str(DYNREG), "eval", str(path), "--floating", "--points", f.name,
+                              "--frame", link], capture_output=True, text=True)
+        Path(f.name).unlink()
+        if run.returncode != 0:
+            return f"dynreg rejected it: {run.stderr.strip()}"
+        ours = json.loads(run.stdout)
+        fid = model.getFrameId(link, pin.FrameType.BODY)
+        for (base, quat, q, v, a), pt in zip(states, ours["points"]):
+            qp = pin_q(model, joints, jids, base, quat, q)
+            vp, ap = np.zeros(nv), np.zeros(nv)
+            vp[perm], ap[perm] = v, a
+            tau = pin.rnea(model, data, qp, vp, ap)[perm]
+            g = pin.computeGeneralizedGravity(model, data, qp)[perm]
+            c = pin.rnea(model, data, qp, vp, np.zeros(nv))[perm] - g
+            M = pin.crba(model, data, qp)
+            M = (np.triu(M) + np.triu(M, 1).T)[np.ix_(perm, perm)]
+            Y = pin.computeJointTorqueRegressor(model, data, qp, vp, ap)[perm][:, cols]
+            pin.computeJointJacobians(model, data, qp)
+            pin.updateFramePlacements(model, data)
+            J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, perm]
+            pairs = {"M": (pt["M"], M), "c": (pt["c"], c), "g": (pt["g"], g), "tau": (pt["tau"], tau),
+                     "Y": (pt["Y"], Y), "p": (pt["fk"]["p"], data.oMf[fid].translation),
+                     "R": (pt["fk"]["R"], data.oMf[fid].rotation), "J": (pt["J"], J)}
+            for key, (x, y) in pairs.items():
+                worst[key] = max(worst.get(key, 0.0), rel(x, y))
+    return worst
+
+
 def main():
-    paths = [Path(p) for p in sys.argv[1:]]
+    args = sys.argv[1:]
+    floating = "--floating" in args
+    paths = [Path(p) for p in args if p != "--floating"]
     if not paths:
         sys.exit(__doc__)
     failed = False
     for path in paths:
         try:
-            result = compare(path)
+            result = compare_floating(path) if floating else compare(path)
         except Exception as error:  # Pinocchio or our tree walk refused the file
             print(f"{path}: skipped ({error})")
             continue
