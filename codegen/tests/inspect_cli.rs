@@ -65,3 +65,73 @@ fn inspect_missing_file_fails() {
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("cannot read"));
 }
+
+fn inspect(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_dynreg"))
+        .arg("inspect")
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run dynreg: {e}"))
+}
+
+#[test]
+fn inspect_floating_base() {
+    let repo = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let solo = repo.join("tests/floating/solo12.urdf");
+    let output = inspect(&[solo.as_os_str(), "--floating".as_ref()]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    for needle in [
+        "floating base (free-flyer root, Pinocchio's convention): nq = 7 + 12 = 19, nv = 6 + 12 = 18",
+        "qx qy qz qw",
+        "base body (frame base_link): links base_link",
+        "mass 1.16115091",
+    ] {
+        assert!(stdout.contains(needle), "missing {needle:?} in:\n{stdout}");
+    }
+
+    // A root that carries nothing cannot float.
+    let gripper = repo.join("robots/gripper/robot.urdf");
+    let output = inspect(&[gripper.as_os_str(), "--floating".as_ref()]);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("--floating") && stderr.contains("a floating base needs mass"),
+        "{stderr}"
+    );
+
+    // A spec with base = "floating": the floating section, and no operation counts.
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("robot.toml");
+    let ur5 = repo.join("robots/ur5/robot.urdf");
+    std::fs::write(
+        &spec,
+        format!(
+            "urdf = {:?}\ntip = \"tool0\"\nbase = \"floating\"\n",
+            ur5.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let output = inspect(&[ur5.as_os_str(), "--spec".as_ref(), spec.as_os_str()]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert_eq!(
+        stdout.matches("floating base (free-flyer root").count(),
+        1,
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains(
+            "operation counts unavailable: the generator does not emit floating-base models"
+        ),
+        "{stdout}"
+    );
+}

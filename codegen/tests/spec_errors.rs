@@ -680,3 +680,76 @@ fn a_payload_position_can_be_uncertain() {
         &["[[payload]] \"box\"", "\"origin.yaw\"", "not polynomial"],
     );
 }
+
+/// `base = "floating"`: accepted by the spec (the root floats, `floating_base` set), refused by
+/// the generator with a message that says what evaluates it; and its errors.
+#[test]
+fn floating_base() {
+    let dir = tempfile::tempdir().unwrap();
+    let ur5 = concat!(env!("CARGO_MANIFEST_DIR"), "/../robots/ur5/robot.urdf");
+    let write = |name: &str, text: &str| {
+        let folder = dir.path().join(name);
+        std::fs::create_dir_all(&folder).unwrap();
+        let path = folder.join("robot.toml");
+        std::fs::write(&path, text).unwrap();
+        path
+    };
+    let spec = write(
+        "ur5_floating",
+        &format!("urdf = {ur5:?}\ntip = \"tool0\"\nbase = \"floating\"\n"),
+    );
+    let (spec, model) = Spec::load(&spec).unwrap();
+    assert!(spec.floating_base);
+    assert_eq!(spec.base, 0);
+    let e = derive(&model, &spec).unwrap_err().to_string();
+    assert!(
+        e.contains("ur5_floating/robot.toml")
+            && e.contains("field `base`")
+            && e.contains("dynreg eval --floating"),
+        "{e}"
+    );
+    let fixed = write(
+        "ur5_fixed",
+        &format!("urdf = {ur5:?}\ntip = \"tool0\"\nbase = \"base_link\"\n"),
+    );
+    assert!(!Spec::load(&fixed).unwrap().0.floating_base);
+
+    // `base` names either the floating base or a link, not both.
+    let both = write(
+        "both",
+        &format!("urdf = {ur5:?}\ntip = \"tool0\"\nbase = \"floating\"\nbase = \"base_link\"\n"),
+    );
+    let e = Spec::load(&both).unwrap_err().to_string();
+    assert!(
+        e.contains("both/robot.toml") && e.contains("duplicate key") && e.contains("base"),
+        "{e}"
+    );
+
+    // planar2's root carries nothing: it cannot float.
+    let e = error(
+        "floating_massless",
+        &format!("{HEAD}base = \"floating\"\n"),
+        &["field `base`", "a floating base needs mass"],
+    );
+    assert!(
+        e.contains("link `base_link` and the links fixed to it"),
+        "{e}"
+    );
+
+    // A link named `floating` makes the value ambiguous.
+    let text = std::fs::read_to_string(ur5)
+        .unwrap()
+        .replace("\"world\"", "\"floating\"");
+    let folder = dir.path().join("ambiguous");
+    std::fs::create_dir_all(&folder).unwrap();
+    std::fs::write(folder.join("robot.urdf"), text).unwrap();
+    let spec = write(
+        "ambiguous",
+        "urdf = \"robot.urdf\"\ntip = \"tool0\"\nbase = \"floating\"\n",
+    );
+    let e = Spec::load(&spec).unwrap_err().to_string();
+    assert!(
+        e.contains("ambiguous/robot.toml") && e.contains("a link named \"floating\""),
+        "{e}"
+    );
+}

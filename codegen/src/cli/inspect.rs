@@ -20,13 +20,67 @@ pub struct Args {
     /// from it (λ given at run time).
     #[arg(long, value_name = "robot.toml")]
     pub spec: Option<PathBuf>,
+    /// Also show the model on a floating base (the root link on a free-flyer joint), as
+    /// `dynreg eval --floating` evaluates it; implied by a spec with `base = "floating"`.
+    #[arg(long)]
+    pub floating: bool,
 }
 
 pub fn run(args: Args) -> Result<ExitCode, String> {
     let model = load_urdf(&args.urdf).map_err(|e| e.to_string())?;
     print!("{}", report(&model));
+    if args.floating {
+        print!("{}", floating_report(&model)?);
+    }
     print!("{}", op_count_report(&args, &model)?);
     Ok(ExitCode::SUCCESS)
+}
+
+/// The floating base: sizes, the layout of q and v, and the base body. An error when the model
+/// cannot float (its base body has no positive definite inertia).
+pub fn floating_report(model: &Model) -> Result<String, String> {
+    crate::model::validate::check_floating_base(model).map_err(|e| format!("--floating: {e}"))?;
+    let n = model.dofs.len();
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "
+floating base (free-flyer root, Pinocchio's convention): nq = 7 + {n} = {}, \
+         nv = 6 + {n} = {}",
+        7 + n,
+        6 + n
+    );
+    let _ = writeln!(
+        out,
+        "  q = [x y z (base origin in the world); qx qy qz qw (unit quaternion); the {n} joints]"
+    );
+    let _ = writeln!(
+        out,
+        "  v = [base linear, base angular velocity (base frame); the {n} joints]; \
+         τ = [base force, moment (base frame); joint torques]"
+    );
+    let members: Vec<std::borrow::Cow<'_, str>> = model
+        .links
+        .iter()
+        .filter(|l| l.body.is_none())
+        .map(|l| printable(&l.name))
+        .collect();
+    let p = model.root_params();
+    let _ = writeln!(
+        out,
+        "  base body (frame {}): links {}",
+        printable(model.links.first().map_or("?", |l| l.name.as_str())),
+        members.join(", ")
+    );
+    let _ = writeln!(
+        out,
+        "    mass {}  com {}",
+        p.mass,
+        vec3(&(p.first_moment / p.mass).into())
+    );
+    let cells: Vec<String> = p.to_array().iter().map(|v| format!("{v:>13.6e}")).collect();
+    let _ = writeln!(out, "    standard parameters {}", cells.join(" "));
+    Ok(out)
 }
 
 /// Operation counts: of the nominal all-numeric model (every inertial value a constant, tip at
@@ -44,6 +98,18 @@ fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
                     spec.urdf_path.display(),
                     args.urdf.display()
                 ));
+            }
+            if spec.floating_base {
+                if !args.floating {
+                    out.push_str(&floating_report(&spec_model)?);
+                }
+                let _ = writeln!(
+                    out,
+                    "\noperation counts unavailable: the generator does not emit floating-base \
+                     models (base = \"floating\" in {})",
+                    path.display()
+                );
+                return Ok(out);
             }
             (spec, spec_model)
         }

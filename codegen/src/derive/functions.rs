@@ -288,6 +288,13 @@ fn known(g: &mut Graph, polys: &[Poly]) -> Vec<NodeId> {
 /// Derives every generated function of a spec over its model, each one optimized (see
 /// `expr::opt`); fails when the tree and the spec disagree or no parameter enters the dynamics.
 pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
+    if spec.floating_base {
+        return Err(Error::new(format!(
+            "{}: field `base`: the generator does not emit floating-base models; `dynreg eval \
+             --floating` and `numeric::FloatingRobot` evaluate them",
+            spec.spec_path.display()
+        )));
+    }
     let mut g = Graph::new();
     let sm = SymModel::new(model, spec, &mut g)?;
     let n = sm.n();

@@ -67,6 +67,8 @@ const ANGLE_FIELDS_COM: [&str; 3] = ["com.roll", "com.pitch", "com.yaw"];
 const ORIGIN_FIELDS: [&str; 3] = ["origin.x", "origin.y", "origin.z"];
 const ANGLE_FIELDS_ORIGIN: [&str; 3] = ["origin.roll", "origin.pitch", "origin.yaw"];
 const JOINT_FRICTION_FIELDS: [&str; 3] = ["viscous", "coulomb", "armature"];
+/// The value of `base` that floats the root link instead of naming a base frame.
+pub const FLOATING_BASE: &str = "floating";
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -258,8 +260,12 @@ pub struct Spec {
     pub name: String,
     /// Type name of the generated unit struct.
     pub type_name: String,
-    /// Index into `Model::links` of the base frame.
+    /// Index into `Model::links` of the base frame (the root when the base floats).
     pub base: usize,
+    /// `base = "floating"`: the root link floats on a free-flyer joint (see
+    /// `numeric::floating`). Only the numeric oracle evaluates such a model; the generator
+    /// refuses it.
+    pub floating_base: bool,
     /// Index into `Model::links` of the tip frame G(q).
     pub tip: usize,
     /// Gravity in the base frame.

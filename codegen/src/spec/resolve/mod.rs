@@ -8,8 +8,8 @@ mod joints;
 mod nominal;
 
 use super::{
-    Error, InertialPoly, JointValues, LinkInertia, Payload, Spec, SpecFile, Symbol, is_identifier,
-    limits, module_identifier, type_identifier,
+    Error, FLOATING_BASE, InertialPoly, JointValues, LinkInertia, Payload, Spec, SpecFile, Symbol,
+    is_identifier, limits, module_identifier, type_identifier,
 };
 use crate::expr::NumPoly;
 use crate::model::Model;
@@ -164,7 +164,19 @@ pub(super) fn resolve(
         None => type_identifier(&name),
     };
 
+    let floating_base = file.base.as_deref() == Some(FLOATING_BASE);
+    if floating_base {
+        if model.link_index(FLOATING_BASE).is_some() {
+            return Err(r.err(format!(
+                "field `base`: {FLOATING_BASE:?} asks for a floating base, but the URDF also has \
+                 a link named {FLOATING_BASE:?}; rename the link to use it as the base frame"
+            )));
+        }
+        crate::model::validate::check_floating_base(model)
+            .map_err(|e| r.err(format!("field `base`: {}", e.message)))?;
+    }
     let base = match &file.base {
+        Some(_) if floating_base => 0,
         Some(b) => r.link_index(b, "field `base`")?,
         None => 0,
     };
@@ -201,6 +213,7 @@ pub(super) fn resolve(
         joints: v.joints,
         payloads: v.payloads,
         base_parameters: file.base_parameters,
+        floating_base,
     })
 }
 
