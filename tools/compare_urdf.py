@@ -17,7 +17,7 @@ mimic models).
 With `--floating` the root link floats: Pinocchio's model has a `JointModelFreeFlyer` root joint
 and dynreg runs `eval --floating`; states add a random base position and a unit quaternion
 (uniform on the sphere) and random base velocity and acceleration; Y includes the base body's
-columns and the six base rows. Mimic joints are not combined with a floating base here.
+columns and the six base rows. Mimic joints are handled as above, diag(1₆, G) in place of G.
 """
 
 import json
@@ -33,7 +33,7 @@ import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from pinocchio_fixtures import coupling, flattened, sample, to_pin_q, urdf_tree  # noqa: E402
-from pinocchio_floating_fixtures import pin_q, random_base  # noqa: E402
+from pinocchio_floating_fixtures import Floating, random_state  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DYNREG = Path(os.environ.get("DYNREG", ROOT / "target" / "release" / "dynreg"))
@@ -107,26 +107,11 @@ def compare(path):
 
 
 def compare_floating(path):
-    joints, links = urdf_tree(path)
-    if any(j["mimic"] is not None for j in joints):
-        raise ValueError("mimic joints on a floating base are not compared")
-    model = pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
-    data = model.createData()
-    n = len(joints)
-    nv = 6 + n
-    jids = [model.getJointId(j["name"]) for j in joints]
-    perm = list(range(6)) + [model.idx_vs[jid] for jid in jids]
-    cols = list(range(10)) + [10 * (jid - 1) + k for jid in jids for k in range(10)]
+    fl = Floating(path)
     rng = np.random.default_rng(zlib.crc32(("floating " + str(path)).encode()))
-    states = []
-    for _ in range(5):
-        base, quat = random_base(rng)
-        q, vj, aj = sample(rng, joints)
-        v = np.concatenate([rng.uniform(-2.0, 2.0, 6), vj])
-        a = np.concatenate([rng.uniform(-3.0, 3.0, 6), aj])
-        states.append((base, quat, q, v, a))
+    states = [random_state(rng, fl.joints) for _ in range(5)]
     worst = {}
-    for link in links:
+    for link in fl.links:
         with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
             json.dump({"points": [{"q": list(np.concatenate([b, qu, q])), "v": list(v), "a": list(a)}
                                   for b, qu, q, v, a in states]}, f)
@@ -136,23 +121,12 @@ def compare_floating(path):
         if run.returncode != 0:
             return f"dynreg rejected it: {run.stderr.strip()}"
         ours = json.loads(run.stdout)
-        fid = model.getFrameId(link, pin.FrameType.BODY)
-        for (base, quat, q, v, a), pt in zip(states, ours["points"]):
-            qp = pin_q(model, joints, jids, base, quat, q)
-            vp, ap = np.zeros(nv), np.zeros(nv)
-            vp[perm], ap[perm] = v, a
-            tau = pin.rnea(model, data, qp, vp, ap)[perm]
-            g = pin.computeGeneralizedGravity(model, data, qp)[perm]
-            c = pin.rnea(model, data, qp, vp, np.zeros(nv))[perm] - g
-            M = pin.crba(model, data, qp)
-            M = (np.triu(M) + np.triu(M, 1).T)[np.ix_(perm, perm)]
-            Y = pin.computeJointTorqueRegressor(model, data, qp, vp, ap)[perm][:, cols]
-            pin.computeJointJacobians(model, data, qp)
-            pin.updateFramePlacements(model, data)
-            J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, perm]
+        for state, pt in zip(states, ours["points"]):
+            tau, g, c, M, Y = fl.evaluate(*state)
+            p, R, J = fl.frame(link)
             pairs = {"M": (pt["M"], M), "c": (pt["c"], c), "g": (pt["g"], g), "tau": (pt["tau"], tau),
-                     "Y": (pt["Y"], Y), "p": (pt["fk"]["p"], data.oMf[fid].translation),
-                     "R": (pt["fk"]["R"], data.oMf[fid].rotation), "J": (pt["J"], J)}
+                     "Y": (pt["Y"], Y), "p": (pt["fk"]["p"], p), "R": (pt["fk"]["R"], R),
+                     "J": (pt["J"], J)}
             for key, (x, y) in pairs.items():
                 worst[key] = max(worst.get(key, 0.0), rel(x, y))
     return worst

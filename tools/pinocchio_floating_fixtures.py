@@ -10,6 +10,11 @@ wrench: force (3), moment (3), in the base frame; joint torques]. The joint part
 joint order (depth-first, siblings in file order), matched to Pinocchio's by name; a continuous
 joint is one angle here and (cos, sin) in Pinocchio's q. Y has 10 columns per body, the base
 (the root link with the links fixed to it) first.
+
+A URDF with mimic joints is loaded with `mimic=True` (chains composed first, as in
+pinocchio_fixtures.py); Y is diag(1₆, G)ᵀ·Y_bodies from the same URDF with every joint
+independent (Pinocchio 4.1 has no regressor for mimic models), checked against the mimic model's
+tau.
 """
 
 import json
@@ -21,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from pinocchio_fixtures import rows, sample, urdf_tree  # noqa: E402
+from pinocchio_fixtures import coupling, flattened, rows, sample, urdf_tree  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 GRAVITY = [0.0, 0.0, -9.81]
@@ -32,6 +37,7 @@ ROBOTS = {
     "anymal_kinova": ("tests/floating/anymal_kinova.urdf", 6),
     "tiago_no_hand": ("tests/floating/tiago_no_hand.urdf", 6),
     "talos_reduced": ("tests/floating/talos_reduced.urdf", 3),
+    "panda_fingers": ("tests/mimic/panda_fingers.urdf", 6),
 }
 
 
@@ -54,38 +60,49 @@ def pin_q(model, joints, jids, base, quat, q):
     return qp
 
 
-def floating_fixture(name, rel, k_points):
-    urdf = ROOT / rel
-    joints, links = urdf_tree(urdf)
-    if any(j["mimic"] is not None for j in joints):
-        raise ValueError(f"{name}: mimic joints on a floating base are not supported here")
-    model = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
-    model.gravity.linear = np.array(GRAVITY)
-    data = model.createData()
-    n = len(joints)
-    if model.nv != 6 + n or model.nq != 7 + n + sum(j["type"] == "continuous" for j in joints):
-        raise ValueError(f"{name}: Pinocchio has nq={model.nq}, nv={model.nv}; {n} joints")
-    jids = [model.getJointId(j["name"]) for j in joints]
-    # Our velocity index -> Pinocchio's: the base first, then the joints by name.
-    perm = list(range(6)) + [model.idx_vs[jid] for jid in jids]
-    cols = list(range(10)) + [10 * (jid - 1) + k for jid in jids for k in range(10)]
-    fids = [model.getFrameId(link, pin.FrameType.BODY) for link in links]
-    if any(f >= model.nframes for f in fids):
-        raise ValueError(f"{name}: a link has no frame")
-    params = np.concatenate(
-        [model.inertias[1].toDynamicParameters()]
-        + [model.inertias[jid].toDynamicParameters() for jid in jids]
-    )
+class Floating:
+    """Pinocchio's free-flyer model of a URDF in our order: the mimic model when it has mimic
+    joints, and the model with every joint independent for the regressor."""
 
-    rng = np.random.default_rng(zlib.crc32(("floating " + name).encode()))
-    points, worst = [], 0.0
-    nv = 6 + n
-    for _ in range(k_points):
-        base, quat = random_base(rng)
-        q, vj, aj = sample(rng, joints)
-        v = np.concatenate([rng.uniform(-2.0, 2.0, 6), vj])
-        a = np.concatenate([rng.uniform(-3.0, 3.0, 6), aj])
-        qp = pin_q(model, joints, jids, base, quat, q)
+    def __init__(self, urdf):
+        bodies, self.links = urdf_tree(urdf)
+        dof_names, coup = coupling(bodies)
+        self.joints = [j for j in bodies if j["mimic"] is None]
+        self.mimic = len(self.joints) < len(bodies)
+        root = pin.JointModelFreeFlyer()
+        if self.mimic:
+            flat = flattened(urdf, bodies, coup, dof_names)
+            self.model = pin.buildModelFromUrdf(flat, root, mimic=True)
+            Path(flat).unlink()
+        else:
+            self.model = pin.buildModelFromUrdf(str(urdf), root)
+        self.full = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+        for m in (self.model, self.full):
+            m.gravity.linear = np.array(GRAVITY)
+        self.data, self.fdata = self.model.createData(), self.full.createData()
+        self.n, nb = len(self.joints), len(bodies)
+        if self.model.nv != 6 + self.n or self.full.nv != 6 + nb:
+            raise ValueError(f"{urdf}: Pinocchio nv={self.model.nv}/{self.full.nv}; {self.n} DoF")
+        self.bodies, self.coup = bodies, coup
+        self.jids = [self.model.getJointId(j["name"]) for j in self.joints]
+        # Our velocity index -> Pinocchio's: the base first, then the joints by name.
+        self.perm = list(range(6)) + [self.model.idx_vs[jid] for jid in self.jids]
+        self.fjids = [self.full.getJointId(j["name"]) for j in bodies]
+        self.fperm = list(range(6)) + [self.full.idx_vs[jid] for jid in self.fjids]
+        self.cols = list(range(10)) + [10 * (jid - 1) + k for jid in self.fjids for k in range(10)]
+        self.G = np.zeros((6 + nb, 6 + self.n))
+        self.G[:6, :6] = np.eye(6)
+        for b, (k, a, _) in enumerate(coup):
+            self.G[6 + b, 6 + k] = a
+        self.params = np.concatenate(
+            [self.full.inertias[1].toDynamicParameters()]
+            + [self.full.inertias[jid].toDynamicParameters() for jid in self.fjids]
+        )
+
+    def evaluate(self, base, quat, q, v, a):
+        """tau, g, c, M and Y at one state, in our order."""
+        model, data, perm, nv = self.model, self.data, self.perm, 6 + self.n
+        qp = pin_q(model, self.joints, self.jids, base, quat, q)
         vp, ap = np.zeros(nv), np.zeros(nv)
         vp[perm], ap[perm] = v, a
         tau = pin.rnea(model, data, qp, vp, ap).copy()[perm]
@@ -93,18 +110,50 @@ def floating_fixture(name, rel, k_points):
         c = pin.rnea(model, data, qp, vp, np.zeros(nv)).copy()[perm] - g
         M = pin.crba(model, data, qp).copy()
         M = (np.triu(M) + np.triu(M, 1).T)[np.ix_(perm, perm)]
-        Y = pin.computeJointTorqueRegressor(model, data, qp, vp, ap).copy()[perm][:, cols]
-        worst = max(worst, float(np.max(np.abs(Y @ params - tau))))
+        qb = np.array([a_ * q[k] + b_ for (k, a_, b_) in self.coup])
+        qf = pin_q(self.full, self.bodies, self.fjids, base, quat, qb)
+        nf = self.full.nv
+        vf, af = np.zeros(nf), np.zeros(nf)
+        vf[self.fperm], af[self.fperm] = self.G @ v, self.G @ a
+        Y = pin.computeJointTorqueRegressor(self.full, self.fdata, qf, vf, af).copy()
+        Y = Y[self.fperm][:, self.cols]
+        if self.mimic:
+            Y = self.G.T @ Y
         pin.computeJointJacobians(model, data, qp)
         pin.updateFramePlacements(model, data)
+        return tau, g, c, M, Y
+
+    def frame(self, link):
+        """Pose and Jacobian (our columns) of a link after `evaluate`."""
+        fid = self.model.getFrameId(link, pin.FrameType.BODY)
+        if fid >= self.model.nframes:
+            raise ValueError(f"no frame for link {link}")
+        oMf = self.data.oMf[fid]
+        J = pin.getFrameJacobian(self.model, self.data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        return oMf.translation, oMf.rotation, J[:, self.perm]
+
+
+def random_state(rng, joints):
+    base, quat = random_base(rng)
+    q, vj, aj = sample(rng, joints)
+    v = np.concatenate([rng.uniform(-2.0, 2.0, 6), vj])
+    a = np.concatenate([rng.uniform(-3.0, 3.0, 6), aj])
+    return base, quat, q, v, a
+
+
+def floating_fixture(name, rel, k_points):
+    fl = Floating(ROOT / rel)
+    joints, links, params = fl.joints, fl.links, fl.params
+    rng = np.random.default_rng(zlib.crc32(("floating " + name).encode()))
+    points, worst = [], 0.0
+    for _ in range(k_points):
+        base, quat, q, v, a = random_state(rng, joints)
+        tau, g, c, M, Y = fl.evaluate(base, quat, q, v, a)
+        worst = max(worst, float(np.max(np.abs(Y @ params - tau))))
         frames = []
-        for link, fid in zip(links, fids):
-            oMf = data.oMf[fid]
-            J = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            frames.append(
-                {"frame": link, "p": rows(oMf.translation), "R": rows(oMf.rotation),
-                 "J": rows(J[:, perm])}
-            )
+        for link in links:
+            p, R, J = fl.frame(link)
+            frames.append({"frame": link, "p": rows(p), "R": rows(R), "J": rows(J)})
         points.append(
             {"q": rows(np.concatenate([base, quat, q])), "v": rows(v), "a": rows(a),
              "M": rows(M), "c": rows(c), "g": rows(g), "tau": rows(tau), "Y": rows(Y),
@@ -115,7 +164,8 @@ def floating_fixture(name, rel, k_points):
     out = {
         "robot": name,
         "urdf": rel,
-        "generator": f"pinocchio {pin.__version__} (JointModelFreeFlyer root)",
+        "generator": f"pinocchio {pin.__version__} (JointModelFreeFlyer root"
+        + (", mimic=True)" if fl.mimic else ")"),
         "base": "floating",
         "gravity": GRAVITY,
         "joint_names": [j["name"] for j in joints],
@@ -127,8 +177,9 @@ def floating_fixture(name, rel, k_points):
     with open(dest, "w") as f:
         json.dump(out, f, indent=1)
         f.write("\n")
+    n = fl.n
     print(
-        f"{name}: floating, {n} joints (nq {model.nq} in Pinocchio, {7 + n} here), "
+        f"{name}: floating, {n} joints (nq {fl.model.nq} in Pinocchio, {7 + n} here), "
         f"{len(links)} frames, K={k_points}, |Y*params - tau| <= {worst:.1e} "
         f"-> {dest.relative_to(ROOT)}"
     )

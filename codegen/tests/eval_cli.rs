@@ -316,7 +316,7 @@ fn floating_fixtures_agree_through_eval() {
         .collect();
     files.sort();
     assert!(
-        files.len() >= 5,
+        files.len() >= 6,
         "floating fixtures missing in {}",
         folder.display()
     );

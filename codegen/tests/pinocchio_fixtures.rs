@@ -278,8 +278,8 @@ fn numeric_dynamics_match_pinocchio() {
         .filter(|f| f.parent().is_some_and(|d| d.ends_with("floating")))
         .count();
     assert!(
-        floating >= 5,
-        "{floating} floating-base fixtures, expected 5"
+        floating >= 6,
+        "{floating} floating-base fixtures, expected 6"
     );
     let mut failures = Vec::new();
     for file in &files {
