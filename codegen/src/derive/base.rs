@@ -635,6 +635,7 @@ mod tests {
                 outputs,
             }],
             base: None,
+            floating: false,
         }
     }
 

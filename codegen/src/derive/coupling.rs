@@ -7,7 +7,6 @@
 
 use super::SymModel;
 use super::alg::Alg;
-use super::spatial::dof_u16;
 use crate::expr::Var;
 
 /// Whether the model has mimic joints (more bodies than degrees of freedom).
@@ -32,8 +31,8 @@ pub fn body_rate<A: Alg>(a: &mut A, m: &SymModel, i: usize, v: &[A::S]) -> A::S 
 /// `SymModel::new` refuses any other multiplier on a revolute follower.
 pub fn sin_cos<A: Alg>(a: &mut A, m: &SymModel, i: usize) -> (A::S, A::S) {
     let c = m.dofs[i].coupling;
-    let s = a.var(Var::Sin(dof_u16(c.dof)));
-    let co = a.var(Var::Cos(dof_u16(c.dof)));
+    let s = a.var(Var::Sin(m.q_index(c.dof)));
+    let co = a.var(Var::Cos(m.q_index(c.dof)));
     if c.multiplier == 1.0 && c.offset == 0.0 {
         return (s, co);
     }
@@ -60,7 +59,7 @@ pub fn sin_cos<A: Alg>(a: &mut A, m: &SymModel, i: usize) -> (A::S, A::S) {
 /// A prismatic body's joint position a·q + c (q the leader's position or angle).
 pub fn position<A: Alg>(a: &mut A, m: &SymModel, i: usize) -> A::S {
     let c = m.dofs[i].coupling;
-    let q = a.var(Var::Q(dof_u16(c.dof)));
+    let q = a.var(Var::Q(m.q_index(c.dof)));
     if c.multiplier == 1.0 && c.offset == 0.0 {
         return q;
     }

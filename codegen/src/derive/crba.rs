@@ -95,16 +95,42 @@ fn body_inertia<A: Alg>(a: &mut A, m: &SymModel, i: usize) -> Inertia<A::S> {
 /// then the fixed origin), so that a rotation about a coordinate axis followed by a quarter-turn
 /// origin never forms the products that would come back as sin² + cos².
 pub fn crba<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>]) -> Vec<Vec<A::S>> {
+    let (cols, _) = crba_parts(a, m, place, false);
+    coupling::project_upper(a, m, cols)
+}
+
+/// The body-level upper triangle and, with `to_root`, what reaches the root: the composite
+/// inertia of the whole robot about the root frame (the base body's own included) and, per body
+/// column, the force (f, n about the root origin, in the root frame) its unit acceleration needs.
+#[allow(clippy::type_complexity)]
+fn crba_parts<A: Alg>(
+    a: &mut A,
+    m: &SymModel,
+    place: &[Placement<A::S>],
+    to_root: bool,
+) -> (Vec<Vec<A::S>>, Option<(Inertia<A::S>, Vec<[A::S; 6]>)>) {
     let n = m.dofs.len();
     let mut composite: Vec<Inertia<A::S>> = (0..n).map(|i| body_inertia(a, m, i)).collect();
+    let mut root = to_root.then(|| inertia_of(a, &m.base_body));
     for i in (0..n).rev() {
-        if let Some(parent) = m.dofs[i].parent {
-            let in_joint = move_inertia(a, &composite[i], &place[i].motion);
-            let in_parent = move_inertia(a, &in_joint, &place[i].fixed);
-            composite[parent] = add_inertia(a, &composite[parent], &in_parent);
+        let target = match (m.dofs[i].parent, root.as_ref()) {
+            (Some(parent), _) => Some(parent),
+            (None, Some(_)) => None,
+            (None, None) => continue,
+        };
+        let in_joint = move_inertia(a, &composite[i], &place[i].motion);
+        let in_parent = move_inertia(a, &in_joint, &place[i].fixed);
+        match target {
+            Some(parent) => composite[parent] = add_inertia(a, &composite[parent], &in_parent),
+            None => {
+                if let Some(r) = root.as_mut() {
+                    *r = add_inertia(a, r, &in_parent);
+                }
+            }
         }
     }
     let mut cols: Vec<Vec<A::S>> = (0..n).map(|_| Vec::new()).collect();
+    let mut root_forces: Vec<[A::S; 6]> = Vec::with_capacity(if to_root { n } else { 0 });
     for j in 0..n {
         let dof = &m.dofs[j];
         let axis = numeric_v(a, dof.axis);
@@ -130,12 +156,82 @@ pub fn crba<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>]) -> Vec<V
                 entry = a.add(&entry, &armature);
             }
             column[body] = entry;
-            let Some(parent) = b.parent else { break };
+            if b.parent.is_none() && !to_root {
+                break;
+            }
             let in_joint = move_force(a, &force, &place[body].motion);
             force = move_force(a, &in_joint, &place[body].fixed);
-            body = parent;
+            match b.parent {
+                Some(parent) => body = parent,
+                None => {
+                    let ([f0, f1, f2], [n0, n1, n2]) = force;
+                    root_forces.push([f0, f1, f2, n0, n1, n2]);
+                    break;
+                }
+            }
         }
         cols[j] = column;
     }
-    coupling::project_upper(a, m, cols)
+    let root = root.map(|r| (r, root_forces));
+    (cols, root)
+}
+
+fn inertia_of<A: Alg>(a: &mut A, body: &[crate::expr::Poly; 10]) -> Inertia<A::S> {
+    let e: Vec<A::S> = (4..10).map(|k| a.lift(&body[k])).collect();
+    Inertia {
+        mass: a.lift(&body[0]),
+        h: std::array::from_fn(|k| a.lift(&body[1 + k])),
+        i: [
+            [e[0].clone(), e[1].clone(), e[3].clone()],
+            [e[1].clone(), e[2].clone(), e[4].clone()],
+            [e[3].clone(), e[4].clone(), e[5].clone()],
+        ],
+    }
+}
+
+/// The mass matrix of a floating base, nv × nv with nv = 6 + n, as full columns (`cols[c][r]`):
+/// the base block is the composite inertia of the whole robot in the base frame, linear rows
+/// and columns first ([[m·1, −[h]×], [[h]×, I]]); the base–joint block holds, per joint, the
+/// base wrench its unit acceleration needs (Gᵀ-projected like the joint block).
+pub fn crba_floating<A: Alg>(a: &mut A, m: &SymModel, place: &[Placement<A::S>]) -> Vec<Vec<A::S>> {
+    let (cols, root) = crba_parts(a, m, place, true);
+    let n = m.n();
+    let joints = coupling::project_upper(a, m, cols);
+    let (total, forces) = root.unwrap_or_else(|| unreachable!("crba_parts was asked for the root"));
+    let forces = coupling::project_columns(a, m, forces);
+    let zero = a.zero();
+    let h = &total.h;
+    let neg = |a: &mut A, x: &A::S| a.neg(x);
+    // −[h]× (rows: linear; columns: angular).
+    let nh = [
+        [zero.clone(), h[2].clone(), neg(a, &h[1])],
+        [neg(a, &h[2]), zero.clone(), h[0].clone()],
+        [h[1].clone(), neg(a, &h[0]), zero.clone()],
+    ];
+    let nv = 6 + n;
+    let entry = |a: &mut A, r: usize, c: usize| -> A::S {
+        let (lo, hi) = if r <= c { (r, c) } else { (c, r) };
+        if hi >= 6 {
+            if lo >= 6 {
+                joints[hi - 6][lo - 6].clone()
+            } else {
+                forces[hi - 6][lo].clone()
+            }
+        } else {
+            match (lo < 3, hi < 3) {
+                (true, true) => {
+                    if lo == hi {
+                        total.mass.clone()
+                    } else {
+                        a.zero()
+                    }
+                }
+                (true, false) => nh[lo][hi - 3].clone(),
+                _ => total.i[lo - 3][hi - 3].clone(),
+            }
+        }
+    };
+    (0..nv)
+        .map(|c| (0..nv).map(|r| entry(a, r, c)).collect())
+        .collect()
 }

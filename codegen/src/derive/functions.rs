@@ -146,6 +146,9 @@ pub struct Derived {
     pub(crate) functions: Vec<Function>,
     /// For a base model: how λ (the base parameters) relates to the full λ.
     pub(crate) base: Option<super::BaseParameters>,
+    /// A floating-base model (`base = "floating"`): q has 7 + N entries, the velocity and
+    /// acceleration 6 + N, and the functions are those of `dynreg::FloatingBase`.
+    pub(crate) floating: bool,
 }
 
 /// How a variable reads its input value.
@@ -224,15 +227,30 @@ impl Derived {
     pub fn p(&self) -> usize {
         self.lambda.len()
     }
+
+    /// Whether this is a floating-base model (the functions of `dynreg::FloatingBase`).
+    pub fn floating(&self) -> bool {
+        self.floating
+    }
+
+    /// Length of the configuration q: N, or 7 + N on a floating base.
+    pub fn nq(&self) -> usize {
+        self.n() + if self.floating { 7 } else { 0 }
+    }
+
+    /// Length of the velocity, acceleration and τ: N, or 6 + N on a floating base.
+    pub fn nv(&self) -> usize {
+        self.n() + if self.floating { 6 } else { 0 }
+    }
 }
 
-fn vars(g: &mut Graph, n: usize, f: impl Fn(u16) -> Var) -> Vec<NodeId> {
+pub(super) fn vars(g: &mut Graph, n: usize, f: impl Fn(u16) -> Var) -> Vec<NodeId> {
     (0..n)
         .map(|i| g.var(f(u16::try_from(i).unwrap_or(u16::MAX))))
         .collect()
 }
 
-fn poly_vars(g: &mut Graph, n: usize, f: impl Fn(u16) -> Var) -> Vec<Poly> {
+pub(super) fn poly_vars(g: &mut Graph, n: usize, f: impl Fn(u16) -> Var) -> Vec<Poly> {
     vars(g, n, f)
         .into_iter()
         .map(|v| Poly::from_node(g, v))
@@ -240,7 +258,7 @@ fn poly_vars(g: &mut Graph, n: usize, f: impl Fn(u16) -> Var) -> Vec<Poly> {
 }
 
 /// Mirrors the upper triangle so that D is exactly symmetric. `cols[j][i]` = D(i, j).
-fn symmetric<T: Clone>(cols: &[Vec<T>]) -> Vec<Vec<T>> {
+pub(super) fn symmetric<T: Clone>(cols: &[Vec<T>]) -> Vec<Vec<T>> {
     let n = cols.len();
     (0..n)
         .map(|j| {
@@ -257,7 +275,7 @@ fn symmetric<T: Clone>(cols: &[Vec<T>]) -> Vec<Vec<T>> {
         .collect()
 }
 
-fn monomials(into: &mut BTreeSet<Monomial>, polys: &[Poly]) {
+pub(super) fn monomials(into: &mut BTreeSet<Monomial>, polys: &[Poly]) {
     for p in polys {
         for m in p.terms.keys() {
             if !m.is_empty() {
@@ -268,7 +286,7 @@ fn monomials(into: &mut BTreeSet<Monomial>, polys: &[Poly]) {
 }
 
 /// Regressor columns of a polynomial vector: entry (i, k) is the coefficient of λₖ in polys[i].
-fn regressor(g: &mut Graph, polys: &[Poly], lambda: &[Monomial]) -> Vec<NodeId> {
+pub(super) fn regressor(g: &mut Graph, polys: &[Poly], lambda: &[Monomial]) -> Vec<NodeId> {
     let mut out = Vec::with_capacity(polys.len() * lambda.len());
     for m in lambda {
         for p in polys {
@@ -281,19 +299,91 @@ fn regressor(g: &mut Graph, polys: &[Poly], lambda: &[Monomial]) -> Vec<NodeId> 
     out
 }
 
-fn known(g: &mut Graph, polys: &[Poly]) -> Vec<NodeId> {
+pub(super) fn known(g: &mut Graph, polys: &[Poly]) -> Vec<NodeId> {
     polys.iter().map(|p| p.constant_part(g)).collect()
+}
+
+/// The entries of λ (the distinct monomials of the dynamics, sorted) and what the generated file
+/// says about them.
+pub(super) struct LambdaTable {
+    pub lambda: Vec<Monomial>,
+    pub index: BTreeMap<Monomial, usize>,
+    pub symbol_names: Vec<String>,
+    pub param_names: Vec<String>,
+    pub param_kinds: Vec<ParamKind>,
+    pub nominal: Vec<f64>,
+}
+
+/// λ from the monomials found in the dynamics, plus every declared standard parameter (one that
+/// does not enter stays an entry, with a zero regressor column); an error when there is none.
+pub(super) fn lambda_table(spec: &Spec, mut set: BTreeSet<Monomial>) -> Result<LambdaTable, Error> {
+    for (i, s) in spec.symbols.iter().enumerate() {
+        if s.standard {
+            set.insert(vec![(u16::try_from(i).unwrap_or(u16::MAX), 1)]);
+        }
+    }
+    let nominal_symbols = spec.nominal_symbols();
+    let lambda: Vec<Monomial> = set.into_iter().collect();
+    if lambda.is_empty() {
+        return Err(Error::new(format!(
+            "{}: no uncertain parameter enters the dynamics; declare at least one",
+            spec.spec_path.display()
+        )));
+    }
+    let index: BTreeMap<Monomial, usize> = lambda
+        .iter()
+        .enumerate()
+        .map(|(k, m)| (m.clone(), k))
+        .collect();
+    let symbol_names = spec.symbol_names();
+    let param_names: Vec<String> = lambda
+        .iter()
+        .map(|m| monomial_name(m, &symbol_names))
+        .collect();
+    let param_kinds: Vec<ParamKind> = lambda
+        .iter()
+        .map(|m| match m.as_slice() {
+            [(s, 1)] => spec.symbols[usize::from(*s)].kind,
+            _ => ParamKind::Product,
+        })
+        .collect();
+    let nominal: Vec<f64> = lambda
+        .iter()
+        .map(|m| monomial_value(m, &nominal_symbols))
+        .collect();
+
+    Ok(LambdaTable {
+        lambda,
+        index,
+        symbol_names,
+        param_names,
+        param_kinds,
+        nominal,
+    })
+}
+
+/// `lambda_from_symbols`: each entry of λ as the product of its symbols.
+pub(super) fn lambda_from_symbols(g: &mut Graph, lambda: &[Monomial]) -> Vec<NodeId> {
+    lambda
+        .iter()
+        .map(|m| {
+            let mut acc = g.one();
+            for &(s, e) in m {
+                let v = g.var(Var::Symbol(s));
+                for _ in 0..e {
+                    acc = g.mul(acc, v);
+                }
+            }
+            acc
+        })
+        .collect()
 }
 
 /// Derives every generated function of a spec over its model, each one optimized (see
 /// `expr::opt`); fails when the tree and the spec disagree or no parameter enters the dynamics.
 pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
     if spec.floating_base {
-        return Err(Error::new(format!(
-            "{}: field `base`: the generator does not emit floating-base models; `dynreg eval \
-             --floating` and `numeric::FloatingRobot` evaluate them",
-            spec.spec_path.display()
-        )));
+        return super::floating::derive_floating(model, spec);
     }
     let mut g = Graph::new();
     let sm = SymModel::new(model, spec, &mut g)?;
@@ -403,39 +493,14 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         monomials(&mut set, col);
     }
     monomials(&mut set, &sl_poly);
-    for (i, s) in spec.symbols.iter().enumerate() {
-        if s.standard {
-            set.insert(vec![(u16::try_from(i).unwrap_or(u16::MAX), 1)]);
-        }
-    }
-    let lambda: Vec<Monomial> = set.into_iter().collect();
-    if lambda.is_empty() {
-        return Err(Error::new(format!(
-            "{}: no uncertain parameter enters the dynamics; declare at least one",
-            spec.spec_path.display()
-        )));
-    }
-    let index: BTreeMap<Monomial, usize> = lambda
-        .iter()
-        .enumerate()
-        .map(|(k, m)| (m.clone(), k))
-        .collect();
-    let symbol_names = spec.symbol_names();
-    let param_names: Vec<String> = lambda
-        .iter()
-        .map(|m| monomial_name(m, &symbol_names))
-        .collect();
-    let param_kinds: Vec<ParamKind> = lambda
-        .iter()
-        .map(|m| match m.as_slice() {
-            [(s, 1)] => spec.symbols[usize::from(*s)].kind,
-            _ => ParamKind::Product,
-        })
-        .collect();
-    let nominal: Vec<f64> = lambda
-        .iter()
-        .map(|m| monomial_value(m, &nominal_symbols))
-        .collect();
+    let LambdaTable {
+        lambda,
+        index,
+        symbol_names,
+        param_names,
+        param_kinds,
+        nominal,
+    } = lambda_table(spec, set)?;
 
     let mut functions = Vec::new();
     let push = |functions: &mut Vec<Function>,
@@ -589,19 +654,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         push(&mut functions, FunctionId::TipJacobianDotQd, 6, 1, jd);
     }
 
-    let from_symbols: Vec<NodeId> = lambda
-        .iter()
-        .map(|m| {
-            let mut acc = g.one();
-            for &(s, e) in m {
-                let v = g.var(Var::Symbol(s));
-                for _ in 0..e {
-                    acc = g.mul(acc, v);
-                }
-            }
-            acc
-        })
-        .collect();
+    let from_symbols = lambda_from_symbols(&mut g, &lambda);
     push(
         &mut functions,
         FunctionId::LambdaFromSymbols,
@@ -631,6 +684,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
         direct,
         functions,
         base: None,
+        floating: false,
     })
 }
 

@@ -7,6 +7,7 @@ pub mod christoffel;
 pub mod coupling;
 pub mod crba;
 pub mod derivatives;
+pub mod floating;
 pub mod functions;
 pub mod gravity;
 pub mod kinematics;
@@ -75,6 +76,12 @@ pub struct SymModel {
     pub gravity: [f64; 3],
     /// Whether a joint placement between bodies depends on a symbol.
     pub symbolic_geometry: bool,
+    /// A floating base (`base = "floating"`): the root link and the links fixed to it are one
+    /// free body, `base_body`, on a free-flyer joint (see `floating.rs`).
+    pub floating: bool,
+    /// The base body's standard parameters about the root frame (zero on a fixed base, where
+    /// nothing fixed to the root moves).
+    pub base_body: [Poly; 10],
 }
 
 fn num(g: &mut Graph, p: &NumPoly) -> Poly {
@@ -322,6 +329,19 @@ impl SymModel {
         self.coordinates.len()
     }
 
+    /// The index of degree of freedom `dof`'s position in the q input: on a floating base the
+    /// joints follow the base's 7 entries (position, quaternion), so every variable is named by
+    /// its place in the generated function's argument.
+    pub fn q_index(&self, dof: usize) -> u16 {
+        spatial::dof_u16(dof + if self.floating { 7 } else { 0 })
+    }
+
+    /// The index of degree of freedom `dof`'s rate in the velocity and acceleration inputs (after
+    /// the base's 6 on a floating base).
+    pub fn v_index(&self, dof: usize) -> u16 {
+        spatial::dof_u16(dof + if self.floating { 6 } else { 0 })
+    }
+
     /// Builds the symbolic model; fails when the tree and the spec disagree.
     pub fn new(model: &Model, spec: &Spec, g: &mut Graph) -> Result<SymModel, Error> {
         let n_links = model.links.len();
@@ -434,12 +454,19 @@ impl SymModel {
 
         let zero10 = || std::array::from_fn::<Poly, 10, _>(|_| Poly::zero());
         let mut bodies: Vec<[Poly; 10]> = (0..dofs.len()).map(|_| zero10()).collect();
+        let mut base_body = zero10();
+        let floating = spec.floating_base;
         let mut add_to_body = |g: &mut Graph, frame: &Frame, local: &[Poly; 10]| {
-            if let Some(b) = frame.body {
-                let moved = transform_standard(g, local, &frame.r, &frame.p);
-                for k in 0..10 {
-                    bodies[b][k] = bodies[b][k].add(&moved[k], g);
-                }
+            // On a fixed base what is fixed to the root never moves; on a floating one it is the
+            // base body (frames of links fixed to the root are in the root frame: spec.base = 0).
+            let target = match frame.body {
+                Some(b) => &mut bodies[b],
+                None if floating => &mut base_body,
+                None => return,
+            };
+            let moved = transform_standard(g, local, &frame.r, &frame.p);
+            for k in 0..10 {
+                target[k] = target[k].add(&moved[k], g);
             }
         };
         for (li, inertia) in spec.links.iter().enumerate() {
@@ -469,6 +496,8 @@ impl SymModel {
             tip,
             gravity: spec.gravity,
             symbolic_geometry,
+            floating,
+            base_body,
         })
     }
 }

@@ -6,7 +6,7 @@
 use super::SymModel;
 use super::alg::Alg;
 use super::coupling;
-use super::spatial::{R3, V3, cross, dof_u16, dot, mat_t_vec, mat_vec, numeric_v, scale, vadd};
+use super::spatial::{Pair, R3, V3, cross, dot, mat_t_vec, mat_vec, numeric_v, scale, vadd};
 use super::tree::Placement;
 use crate::expr::Var;
 
@@ -28,11 +28,33 @@ pub struct State<S> {
     pub gravity: bool,
 }
 
+/// The motion of a floating base in its own frame, what the bodies on the root move with:
+/// angular velocity ω, angular acceleration α and the classical linear acceleration of the base
+/// origin (the fictitious −Rᵀg of gravity included when the state has gravity).
+#[derive(Clone)]
+pub struct Root<S> {
+    pub omega: V3<S>,
+    pub alpha: V3<S>,
+    pub acc: V3<S>,
+}
+
 pub fn forward<A: Alg>(
     a: &mut A,
     m: &SymModel,
     place: &[Placement<A::S>],
     state: &State<A::S>,
+) -> Motion<A::S> {
+    forward_from(a, m, place, state, None)
+}
+
+/// [`forward`] with the root moving as `root` (a floating base); `None` for a root fixed in the
+/// world, accelerating by −g when the state has gravity.
+pub fn forward_from<A: Alg>(
+    a: &mut A,
+    m: &SymModel,
+    place: &[Placement<A::S>],
+    state: &State<A::S>,
+    root: Option<&Root<A::S>>,
 ) -> Motion<A::S> {
     let n = m.dofs.len();
     let mut motion = Motion {
@@ -42,13 +64,14 @@ pub fn forward<A: Alg>(
         lin: Vec::with_capacity(n),
     };
     for (i, dof) in m.dofs.iter().enumerate() {
-        let (w_p, al_p, acc_p) = match dof.parent {
-            Some(pi) => (
+        let (w_p, al_p, acc_p) = match (dof.parent, root) {
+            (Some(pi), _) => (
                 motion.omega[pi].clone(),
                 motion.alpha[pi].clone(),
                 motion.acc[pi].clone(),
             ),
-            None => {
+            (None, Some(r)) => (r.omega.clone(), r.alpha.clone(), r.acc.clone()),
+            (None, None) => {
                 let zero = [a.zero(), a.zero(), a.zero()];
                 let acc0 = if state.gravity {
                     m.gravity.map(|x| a.gravity(-x))
@@ -138,7 +161,54 @@ pub fn rnea<A: Alg>(
     state: &State<A::S>,
     terms: JointTerms,
 ) -> Vec<A::S> {
-    let motion = forward(a, m, place, state);
+    rnea_from(a, m, place, state, terms, None).0
+}
+
+/// The Newton–Euler force (f, n about the origin) a body with standard parameters `body` needs
+/// for angular velocity ω, angular acceleration α and classical origin acceleration `acc`, all in
+/// its frame: f = m·acc + α × h + ω × (ω × h), n = I·α + ω × I·ω + h × acc.
+pub fn body_wrench<A: Alg>(
+    a: &mut A,
+    body: &[crate::expr::Poly; 10],
+    w: &V3<A::S>,
+    al: &V3<A::S>,
+    acc: &V3<A::S>,
+) -> Pair<A::S> {
+    let mass = a.lift(&body[0]);
+    let h: V3<A::S> = std::array::from_fn(|k| a.lift(&body[1 + k]));
+    let e: Vec<A::S> = (4..10).map(|k| a.lift(&body[k])).collect();
+    let inertia: R3<A::S> = [
+        [e[0].clone(), e[1].clone(), e[3].clone()],
+        [e[1].clone(), e[2].clone(), e[4].clone()],
+        [e[3].clone(), e[4].clone(), e[5].clone()],
+    ];
+    let ma = scale(a, &mass, acc);
+    let axh = cross(a, al, &h);
+    let wxh = cross(a, w, &h);
+    let wxwxh = cross(a, w, &wxh);
+    let f = vadd(a, &ma, &axh);
+    let f = vadd(a, &f, &wxwxh);
+    let ia = mat_vec(a, &inertia, al);
+    let iw = mat_vec(a, &inertia, w);
+    let wxiw = cross(a, w, &iw);
+    let hxa = cross(a, &h, acc);
+    let nn = vadd(a, &ia, &wxiw);
+    (f, vadd(a, &nn, &hxa))
+}
+
+/// [`rnea`] with the root moving as `root`: also returns, for a floating base, the wrench the
+/// world applies to the base (force, moment about its origin, in its frame): the base body's
+/// own Newton–Euler force plus what every joint on the root transmits.
+pub fn rnea_from<A: Alg>(
+    a: &mut A,
+    m: &SymModel,
+    place: &[Placement<A::S>],
+    state: &State<A::S>,
+    terms: JointTerms,
+    root: Option<&Root<A::S>>,
+) -> (Vec<A::S>, Option<Pair<A::S>>) {
+    let motion = forward_from(a, m, place, state, root);
+    let mut on_root = root.map(|r| body_wrench(a, &m.base_body, &r.omega, &r.alpha, &r.acc));
     let n = m.dofs.len();
     let mut force: Vec<V3<A::S>> = Vec::with_capacity(n);
     let mut torque: Vec<V3<A::S>> = Vec::with_capacity(n);
@@ -160,8 +230,9 @@ pub fn rnea<A: Alg>(
         let wxwxh = cross(a, w, &wxh);
         // The force without m·a: that part moves to the parent as m·lin (see `Motion::lin`).
         let mut f = vadd(a, &axh, &wxwxh);
-        if m.dofs[i].prismatic || m.dofs[i].parent.is_none() {
-            // The prismatic terms of acc are not in lin; without a parent, nothing moves up.
+        if m.dofs[i].prismatic || (m.dofs[i].parent.is_none() && root.is_none()) {
+            // The prismatic terms of acc are not in lin; without a parent (on a fixed base),
+            // nothing moves up.
             let ma = scale(a, &mass, acc);
             f = vadd(a, &f, &ma);
             mass_in_f.push(true);
@@ -189,7 +260,7 @@ pub fn rnea<A: Alg>(
         };
         // A mimic joint has no friction or armature of its own (see `Dof::coupling`).
         let own = m.coordinates[dof.coupling.dof] == i;
-        let d = dof_u16(dof.coupling.dof);
+        let d = m.v_index(dof.coupling.dof);
         if terms.friction && own {
             if state.qd.is_some() {
                 let b = a.lift(&dof.viscous);
@@ -211,19 +282,25 @@ pub fn rnea<A: Alg>(
             t = a.add(&t, &r);
         }
         tau[i] = t;
-        if let Some(parent) = dof.parent {
-            let pl = &place[i];
-            let mut f_up = mat_vec(a, &pl.r, &force[i]);
-            if !mass_in_f[i] {
-                let m_lin = scale(a, &masses[i], &motion.lin[i]);
-                f_up = vadd(a, &m_lin, &f_up);
-            }
-            let n_up = mat_vec(a, &pl.r, &torque[i]);
-            let pxf = cross(a, &pl.p, &f_up);
-            let n_up = vadd(a, &n_up, &pxf);
-            force[parent] = vadd(a, &force[parent], &f_up);
-            torque[parent] = vadd(a, &torque[parent], &n_up);
+        if dof.parent.is_none() && on_root.is_none() {
+            continue;
         }
+        let pl = &place[i];
+        let mut f_up = mat_vec(a, &pl.r, &force[i]);
+        if !mass_in_f[i] {
+            let m_lin = scale(a, &masses[i], &motion.lin[i]);
+            f_up = vadd(a, &m_lin, &f_up);
+        }
+        let n_up = mat_vec(a, &pl.r, &torque[i]);
+        let pxf = cross(a, &pl.p, &f_up);
+        let n_up = vadd(a, &n_up, &pxf);
+        let (f_parent, n_parent) = match (dof.parent, on_root.as_mut()) {
+            (Some(parent), _) => (&mut force[parent], &mut torque[parent]),
+            (None, Some((f, n))) => (f, n),
+            (None, None) => continue,
+        };
+        *f_parent = vadd(a, f_parent, &f_up);
+        *n_parent = vadd(a, n_parent, &n_up);
     }
-    coupling::project(a, m, tau)
+    (coupling::project(a, m, tau), on_root)
 }

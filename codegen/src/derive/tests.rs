@@ -67,7 +67,198 @@ struct AngleSymbols {
 }
 
 fn check_robot(path: &std::path::Path) {
-    check_robot_with_angles(path, &[]);
+    let (spec, _) = Spec::load(path).unwrap_or_else(|e| panic!("{e}"));
+    if spec.floating_base {
+        check_floating_robot(path);
+    } else {
+        check_robot_with_angles(path, &[]);
+    }
+}
+
+/// q = [position; unit quaternion (x, y, z, w); joints] at a random orientation.
+fn floating_configuration(rng: &mut Rng, n: usize) -> Vec<f64> {
+    let axis = nalgebra::Vector3::new(rng.next(), rng.next(), rng.next() + 0.5);
+    let r = nalgebra::UnitQuaternion::from_scaled_axis(axis.normalize() * 3.0 * rng.next());
+    let c = r.quaternion().coords;
+    let mut q = vec![rng.next(), rng.next(), 1.0 + rng.next(), c.x, c.y, c.z, c.w];
+    q.extend(rng.vec(n, 2.0));
+    q
+}
+
+/// A floating-base spec: every function against `FloatingRobot` at the nominal symbols and at
+/// three perturbed sets, at random states with random unit quaternions; M symmetric positive
+/// definite, τ = M·v̇ + c + g and Y·λ + known = τ (base rows included); the tip's pose and
+/// Jacobian against the oracle and J̇·v against a central difference of J·v along the motion.
+fn check_floating_robot(path: &std::path::Path) {
+    use crate::numeric::FloatingRobot;
+    let (spec, model) = Spec::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let derived: Derived = derive(&model, &spec).unwrap_or_else(|e| panic!("{e}"));
+    let n = derived.n();
+    let (nq, nv) = (derived.nq(), derived.nv());
+    assert_eq!((nq, nv), (7 + n, 6 + n));
+    let mut rng = Rng(0x2545_F491_4F6C_DD1D);
+    for trial in 0..4 {
+        let symbols: Vec<f64> = if trial == 0 {
+            spec.nominal_symbols()
+        } else {
+            spec.symbols
+                .iter()
+                .map(|s| s.nominal * (1.0 + 0.2 * rng.next()))
+                .collect()
+        };
+        let lambda = derived
+            .eval(
+                FunctionId::LambdaFromSymbols,
+                &Inputs {
+                    symbols: &symbols,
+                    ..Default::default()
+                },
+            )
+            .unwrap();
+        let (applied, extras) = spec.apply(&model, &symbols).unwrap();
+        let oracle_extras: Vec<OracleExtras> = (0..n)
+            .map(|i| OracleExtras {
+                armature: extras.armature[i],
+                viscous: extras.viscous[i],
+                coulomb: extras.coulomb[i],
+            })
+            .collect();
+        // Perturbed standard parameters need not be physical, which `FloatingRobot::new` checks
+        // of the base: the robot is built at the URDF's values and takes the perturbed ones.
+        let mut params = applied.root_params().to_array().to_vec();
+        params.extend(Robot::new(&applied, spec.gravity).unwrap().params().iter());
+        let robot = FloatingRobot::new(&model, spec.gravity)
+            .unwrap()
+            .with_params(&params)
+            .unwrap()
+            .with_extras(&oracle_extras)
+            .unwrap();
+        let q = floating_configuration(&mut rng, n);
+        let v = rng.vec(nv, 1.5);
+        let a = rng.vec(nv, 1.0);
+        let inputs = Inputs {
+            q: &q,
+            qd: &v,
+            u: &a,
+            lambda: &lambda,
+            ..Default::default()
+        };
+        let ev = |id: FunctionId| derived.eval(id, &inputs).unwrap();
+        let name = format!("{} (trial {trial})", path.display());
+        let tau = robot.inverse_dynamics(&q, &v, &a);
+        let generated_tau = ev(FunctionId::InverseDynamics);
+        close(
+            &generated_tau,
+            tau.as_slice(),
+            &format!("{name} inverse_dynamics"),
+        );
+        let mm = ev(FunctionId::MassMatrix);
+        close(
+            &mm,
+            &col_major(&robot.mass_matrix(&q)),
+            &format!("{name} mass_matrix"),
+        );
+        let c = ev(FunctionId::CoriolisAndFriction);
+        close(
+            &c,
+            robot.coriolis_and_friction(&q, &v).as_slice(),
+            &format!("{name} coriolis"),
+        );
+        let g = ev(FunctionId::Gravity);
+        close(
+            &g,
+            robot.gravity_torque(&q).as_slice(),
+            &format!("{name} gravity"),
+        );
+        let m = DMatrix::from_column_slice(nv, nv, &mm);
+        assert_eq!(m, m.transpose(), "{name}: M is exactly symmetric");
+        assert!(
+            m.clone().cholesky().is_some(),
+            "{name}: M is positive definite"
+        );
+        let ma = matvec(&mm, nv, &a);
+        let sum: Vec<f64> = (0..nv).map(|i| ma[i] + c[i] + g[i]).collect();
+        close(&sum, &generated_tau, &format!("{name} M·v̇ + c + g"));
+        let y = ev(FunctionId::Regressor);
+        let known = ev(FunctionId::Known);
+        let y_l: Vec<f64> = matvec(&y, nv, &lambda)
+            .iter()
+            .zip(&known)
+            .map(|(x, k)| x + k)
+            .collect();
+        close(&y_l, tau.as_slice(), &format!("{name} regressor·λ + known"));
+        if trial != 0 {
+            continue;
+        }
+        let tip_name = &model.links[spec.tip].name;
+        let pose = robot.frame_pose(&q, tip_name).unwrap();
+        let mut want: Vec<f64> = pose
+            .rotation
+            .to_rotation_matrix()
+            .matrix()
+            .as_slice()
+            .to_vec();
+        want.extend(pose.translation.vector.iter());
+        close(&ev(FunctionId::TipPose), &want, &format!("{name} tip_pose"));
+        let j = robot.frame_jacobian(&q, tip_name).unwrap();
+        close(
+            &ev(FunctionId::TipJacobian),
+            &col_major(&j),
+            &format!("{name} tip_jacobian"),
+        );
+        // J̇·v: d/dt (J(q(t))·v) along the motion with v constant (v̇ = 0): the base pose moves
+        // as pose·exp(t·v_base), the joints as q + t·v.
+        let jv_at = |t: f64| {
+            let qt = floating_motion(&q, &v, t);
+            let jt = derived
+                .eval(
+                    FunctionId::TipJacobian,
+                    &Inputs {
+                        q: &qt,
+                        ..Default::default()
+                    },
+                )
+                .unwrap();
+            matvec(&jt, 6, &v)
+        };
+        let h = 1e-4;
+        let (plus, minus) = (jv_at(h), jv_at(-h));
+        let fd: Vec<f64> = (0..6).map(|i| (plus[i] - minus[i]) / (2.0 * h)).collect();
+        let jd = ev(FunctionId::TipJacobianDotQd);
+        let scale = fd.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+        for i in 0..6 {
+            assert!(
+                (jd[i] - fd[i]).abs() <= 1e-6 * scale,
+                "{name} tip_jacobian_dot_v[{i}]: generated {} vs central difference {}",
+                jd[i],
+                fd[i]
+            );
+        }
+    }
+}
+
+/// The configuration at time t along the motion with constant v: the base pose composed with
+/// the exponential of the body twist t·(v_linear, ω) (closed form), the joints moved by t·v.
+fn floating_motion(q: &[f64], v: &[f64], t: f64) -> Vec<f64> {
+    use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+    let r0 = UnitQuaternion::from_quaternion(Quaternion::new(q[6], q[3], q[4], q[5]));
+    let (lin, omega) = (
+        Vector3::new(v[0], v[1], v[2]),
+        Vector3::new(v[3], v[4], v[5]),
+    );
+    let w = omega.norm();
+    let k = omega.cross_matrix();
+    let th = w * t;
+    // ∫₀ᵗ exp(s[ω]×) ds.
+    let integral = Matrix3::identity() * t
+        + k * ((1.0 - th.cos()) / (w * w))
+        + k * k * ((th - th.sin()) / (w * w * w));
+    let p = Vector3::new(q[0], q[1], q[2]) + r0 * (integral * lin);
+    let r = r0 * UnitQuaternion::from_scaled_axis(omega * t);
+    let c = r.quaternion().coords;
+    let mut out = vec![p.x, p.y, p.z, c.x, c.y, c.z, c.w];
+    out.extend(q[7..].iter().zip(&v[6..]).map(|(qi, vi)| qi + t * vi));
+    out
 }
 
 /// Checks every generated function against the oracle at the nominal symbols and at three

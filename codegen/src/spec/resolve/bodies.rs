@@ -23,7 +23,7 @@ pub(super) fn links(r: &mut Resolver<'_>, v: &mut Values, file: &SpecFile) -> Re
             return Err(r.err(format!("{context}: link listed twice")));
         }
         seen_links.push(li);
-        if r.model.links[li].body.is_none() {
+        if r.model.links[li].body.is_none() && !floating(file) {
             return Err(r.err(format!(
                 "{context}: link is fixed to the base, so its parameters do not enter the dynamics"
             )));
@@ -94,6 +94,31 @@ pub(super) fn standard_bodies(
     v: &mut Values,
     file: &SpecFile,
 ) -> Result<(), Error> {
+    if file.standard_bodies && floating(file) {
+        // The base body first (the root link with every link fixed to it, merged, about the root
+        // frame), as `numeric::FloatingRobot` orders its parameters.
+        let nominal = r.model.root_params().to_array();
+        let root_name = r.model.links[0].name.clone();
+        let mut params = Vec::new();
+        for (k, field) in STANDARD_FIELDS.iter().enumerate() {
+            params.push(r.declare(
+                format!("{root_name}.{field}"),
+                nominal[k],
+                standard_kind(0, k),
+                true,
+            )?);
+        }
+        for (li, link) in r.model.links.iter().enumerate() {
+            if link.body.is_none() {
+                v.links[li] = LinkInertia::Massless;
+                v.claimed
+                    .push((format!("link {}", link.name), "*".to_string()));
+            }
+        }
+        v.links[0] = LinkInertia::Standard(Box::new(
+            params.try_into().unwrap_or_else(|_| unreachable!()),
+        ));
+    }
     if file.standard_bodies {
         let nominal_bodies = crate::spec::apply::nominal_body_standard(r.model);
         for (body_index, &ji) in r.model.bodies.iter().enumerate() {
@@ -136,7 +161,7 @@ pub(super) fn payloads(r: &mut Resolver<'_>, v: &mut Values, file: &SpecFile) ->
             )));
         }
         let li = r.link_index(&entry.link, &context)?;
-        if r.model.links[li].body.is_none() {
+        if r.model.links[li].body.is_none() && !floating(file) {
             return Err(r.err(format!("{context}: link {:?} is fixed to the base, so a payload on it does not enter the dynamics", entry.link)));
         }
         let inertia = entry
@@ -190,4 +215,10 @@ pub(super) fn payloads(r: &mut Resolver<'_>, v: &mut Values, file: &SpecFile) ->
         });
     }
     Ok(())
+}
+
+/// Whether the spec floats its base: then the links fixed to the root are the base body, whose
+/// parameters enter the dynamics (its six base rows).
+fn floating(file: &SpecFile) -> bool {
+    file.base.as_deref() == Some(crate::spec::FLOATING_BASE)
 }
