@@ -18,8 +18,11 @@ pub struct Generated {
     pub name: String,
     /// Name of the generated unit struct.
     pub type_name: String,
-    /// Number of degrees of freedom N.
+    /// Number of degrees of freedom N (the joints; a floating base adds its six to NV).
     pub dof: usize,
+    /// Whether the model floats (`base = "floating"`: it implements `dynreg::FloatingBase`,
+    /// with NQ = N + 7 and NV = N + 6, instead of `Manipulator`).
+    pub floating: bool,
     /// Number of entries P of λ.
     pub params: usize,
     /// Number of physical symbols S.
@@ -50,6 +53,10 @@ pub(crate) fn generate_one(spec_path: &Path, options: EmitOptions) -> Result<Gen
     )?;
     let (spec_bytes, urdf_bytes) = (spec_bytes.as_bytes(), urdf_bytes.as_bytes());
     let derived = derive_model(&model, &spec)?;
+    let options = EmitOptions {
+        c_abi: options.c_abi && !(derived.floating() && options.c_abi_fixed_base_only),
+        ..options
+    };
     let shown = spec_path.display().to_string();
     crate::spec::limits::check_derived(&derived, &shown)?;
     let provenance = Provenance {
@@ -67,6 +74,7 @@ pub(crate) fn generate_one(spec_path: &Path, options: EmitOptions) -> Result<Gen
         name: spec.name.clone(),
         type_name: spec.type_name.clone(),
         dof: derived.n(),
+        floating: derived.floating(),
         params: derived.p(),
         symbols: derived.symbol_names.len(),
         spec: spec_path.to_path_buf(),
@@ -156,7 +164,8 @@ impl Builder {
     /// Whether to emit the C ABI too: a module `c_abi` of `#[no_mangle] extern "C"` functions
     /// `NAME_FUNCTION` (one per f64 function; arrays through pointers, column-major, a null
     /// pointer answered with status 1), and its C header `NAME.h` next to `NAME.rs`. Off by
-    /// default; docs/c-api.md describes both.
+    /// default; docs/c-api.md describes both. Floating-base models get no C ABI (it covers the
+    /// `Manipulator` functions).
     pub fn c_abi(mut self, on: bool) -> Self {
         self.c_abi = on;
         self
@@ -165,7 +174,9 @@ impl Builder {
     /// Also writes `file` (relative to the output folder) holding one module per generated
     /// model, `pub mod NAME { include!("NAME.rs"); }` in the order the specs were added, and
     /// the macro `for_each_robot!`: `for_each_robot!(callback)` calls
-    /// `callback!(NAME, Type, N, P);` once per model. A crate includes it once:
+    /// `callback!(NAME, Type, N, P);` once per fixed-base model, and `for_each_floating_robot!`,
+    /// which calls `callback!(NAME, Type, NQ, NV, P);` once per floating-base model. A crate
+    /// includes it once:
     /// `include!(concat!(env!("OUT_DIR"), "/robots.rs"));`.
     pub fn include_file(mut self, file: impl AsRef<Path>) -> Self {
         self.include_file = Some(file.as_ref().to_path_buf());
@@ -213,6 +224,7 @@ impl Builder {
             let options = EmitOptions {
                 f32: self.f32,
                 c_abi: self.c_abi,
+                c_abi_fixed_base_only: true,
             };
             let generated = generate_one(spec, options)?;
             if !self.quiet {
@@ -257,9 +269,14 @@ fn include_file(models: &[Generated]) -> String {
         out.push_str(&format!(
             "#[doc = {:?}]\npub mod {} {{\n    include!({:?});\n}}\n\n",
             format!(
-                "Generated from `{}`: {} joints, {} parameters.",
+                "Generated from `{}`: {} joints{}, {} parameters.",
                 spec_display_name(&model.spec),
                 model.dof,
+                if model.floating {
+                    " on a floating base"
+                } else {
+                    ""
+                },
                 model.params
             ),
             model.name,
@@ -267,13 +284,30 @@ fn include_file(models: &[Generated]) -> String {
         ));
     }
     out.push_str(
-        "/// Calls `$callback!(module, Type, N, P);` once per generated model, in the order they \
-         were generated.\n#[macro_export]\nmacro_rules! for_each_robot {\n    ($callback:ident) => {\n",
+        "/// Calls `$callback!(module, Type, N, P);` once per generated fixed-base model (a \
+         `dynreg::Manipulator`), in the order they were generated.\n#[macro_export]\nmacro_rules! \
+         for_each_robot {\n    ($callback:ident) => {\n",
     );
-    for model in models {
+    for model in models.iter().filter(|m| !m.floating) {
         out.push_str(&format!(
             "        $callback!({}, {}, {}, {});\n",
             model.name, model.type_name, model.dof, model.params
+        ));
+    }
+    out.push_str("    };\n}\n\n");
+    out.push_str(
+        "/// Calls `$callback!(module, Type, NQ, NV, P);` once per generated floating-base model \
+         (a `dynreg::FloatingBase`), in the order they were generated.\n#[macro_export]\n\
+         macro_rules! for_each_floating_robot {\n    ($callback:ident) => {\n",
+    );
+    for model in models.iter().filter(|m| m.floating) {
+        out.push_str(&format!(
+            "        $callback!({}, {}, {}, {}, {});\n",
+            model.name,
+            model.type_name,
+            model.dof + 7,
+            model.dof + 6,
+            model.params
         ));
     }
     out.push_str("    };\n}\n");

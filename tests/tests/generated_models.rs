@@ -424,6 +424,12 @@ fn every_robot_folder_is_generated() {
         };
     }
     dynreg_robots::for_each_robot!(name);
+    macro_rules! floating {
+        ($module:ident, $ty:ident, $nq:expr, $nv:expr, $p:expr) => {
+            generated.push(stringify!($module).to_string());
+        };
+    }
+    dynreg_robots::for_each_floating_robot!(floating);
     generated.sort();
     assert_eq!(
         generated, folders,

@@ -46,7 +46,8 @@ pub fn fnv1a(chunks: &[&[u8]]) -> u64 {
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Arg {
     Q,
-    Qd,
+    /// q̇, or a floating model's v, by name.
+    Qd(&'static str),
     /// q̈ or u, by name.
     U(&'static str),
     QdR,
@@ -59,8 +60,7 @@ impl Arg {
     fn name(self) -> &'static str {
         match self {
             Arg::Q => "q",
-            Arg::Qd => "qd",
-            Arg::U(name) => name,
+            Arg::Qd(name) | Arg::U(name) => name,
             Arg::QdR => "qd_r",
             Arg::QddR => "qdd_r",
             Arg::Lambda => "lambda",
@@ -81,10 +81,21 @@ struct Signature {
     doc: &'static str,
 }
 
+impl Signature {
+    /// The function's name in the generated code: the id's, except where the floating trait
+    /// names it after its inputs (`tip_jacobian_dot_v`).
+    fn name(&self, floating: bool) -> &'static str {
+        match self.id {
+            FunctionId::TipJacobianDotQd if floating => "tip_jacobian_dot_v",
+            id => id.name(),
+        }
+    }
+}
+
 const SIGNATURES: &[Signature] = &[
     Signature {
         id: FunctionId::InverseDynamics,
-        args: &[Arg::Q, Arg::Qd, Arg::U("qdd"), Arg::Lambda],
+        args: &[Arg::Q, Arg::Qd("qd"), Arg::U("qdd"), Arg::Lambda],
         doc: "",
     },
     Signature {
@@ -94,12 +105,12 @@ const SIGNATURES: &[Signature] = &[
     },
     Signature {
         id: FunctionId::CoriolisAndFriction,
-        args: &[Arg::Q, Arg::Qd, Arg::Lambda],
+        args: &[Arg::Q, Arg::Qd("qd"), Arg::Lambda],
         doc: "",
     },
     Signature {
         id: FunctionId::CoriolisMatrix,
-        args: &[Arg::Q, Arg::Qd, Arg::Lambda],
+        args: &[Arg::Q, Arg::Qd("qd"), Arg::Lambda],
         doc: "",
     },
     Signature {
@@ -109,7 +120,7 @@ const SIGNATURES: &[Signature] = &[
     },
     Signature {
         id: FunctionId::Friction,
-        args: &[Arg::Qd, Arg::Lambda],
+        args: &[Arg::Qd("qd"), Arg::Lambda],
         doc: "Joint friction F(q̇; λ) = viscous·q̇ + coulomb·sign(q̇), sign(0) = 0 (part of `coriolis_and_friction`).",
     },
     Signature {
@@ -119,7 +130,7 @@ const SIGNATURES: &[Signature] = &[
     },
     Signature {
         id: FunctionId::RegressorCoriolisAndFriction,
-        args: &[Arg::Q, Arg::Qd],
+        args: &[Arg::Q, Arg::Qd("qd")],
         doc: "",
     },
     Signature {
@@ -129,32 +140,32 @@ const SIGNATURES: &[Signature] = &[
     },
     Signature {
         id: FunctionId::Regressor,
-        args: &[Arg::Q, Arg::Qd, Arg::U("u")],
+        args: &[Arg::Q, Arg::Qd("qd"), Arg::U("u")],
         doc: "",
     },
     Signature {
         id: FunctionId::Known,
-        args: &[Arg::Q, Arg::Qd, Arg::U("u")],
+        args: &[Arg::Q, Arg::Qd("qd"), Arg::U("u")],
         doc: "",
     },
     Signature {
         id: FunctionId::RegressorSlotineLi,
-        args: &[Arg::Q, Arg::Qd, Arg::QdR, Arg::QddR],
+        args: &[Arg::Q, Arg::Qd("qd"), Arg::QdR, Arg::QddR],
         doc: "",
     },
     Signature {
         id: FunctionId::KnownSlotineLi,
-        args: &[Arg::Q, Arg::Qd, Arg::QdR, Arg::QddR],
+        args: &[Arg::Q, Arg::Qd("qd"), Arg::QdR, Arg::QddR],
         doc: "",
     },
     Signature {
         id: FunctionId::InverseDynamicsDq,
-        args: &[Arg::Q, Arg::Qd, Arg::U("qdd"), Arg::Lambda],
+        args: &[Arg::Q, Arg::Qd("qd"), Arg::U("qdd"), Arg::Lambda],
         doc: "",
     },
     Signature {
         id: FunctionId::InverseDynamicsDqd,
-        args: &[Arg::Q, Arg::Qd, Arg::Lambda],
+        args: &[Arg::Q, Arg::Qd("qd"), Arg::Lambda],
         doc: "",
     },
     Signature {
@@ -174,7 +185,7 @@ const SIGNATURES: &[Signature] = &[
     },
     Signature {
         id: FunctionId::TipJacobianDotQd,
-        args: &[Arg::Q, Arg::Qd],
+        args: &[Arg::Q, Arg::Qd("qd")],
         doc: "",
     },
     Signature {
@@ -184,10 +195,74 @@ const SIGNATURES: &[Signature] = &[
     },
 ];
 
+/// The functions of a floating-base model (`dynreg::FloatingBase`): q of length NQ, the
+/// velocity `v` and acceleration `vd` of length NV.
+const FLOATING_SIGNATURES: &[Signature] = &[
+    Signature {
+        id: FunctionId::InverseDynamics,
+        args: &[Arg::Q, Arg::Qd("v"), Arg::U("vd"), Arg::Lambda],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::MassMatrix,
+        args: &[Arg::Q, Arg::Lambda],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::CoriolisAndFriction,
+        args: &[Arg::Q, Arg::Qd("v"), Arg::Lambda],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::Gravity,
+        args: &[Arg::Q, Arg::Lambda],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::Regressor,
+        args: &[Arg::Q, Arg::Qd("v"), Arg::U("vd")],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::Known,
+        args: &[Arg::Q, Arg::Qd("v"), Arg::U("vd")],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::TipPose,
+        args: &[Arg::Q],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::TipJacobian,
+        args: &[Arg::Q],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::TipJacobianDotQd,
+        args: &[Arg::Q, Arg::Qd("v")],
+        doc: "",
+    },
+    Signature {
+        id: FunctionId::LambdaFromSymbols,
+        args: &[Arg::Symbols],
+        doc: "",
+    },
+];
+
+/// The signature table of a model: the fixed-base functions or the floating-base ones.
+fn signatures(d: &Derived) -> &'static [Signature] {
+    if d.floating() {
+        FLOATING_SIGNATURES
+    } else {
+        SIGNATURES
+    }
+}
+
 fn arg_of(var: Var, sig: &Signature) -> Option<(Arg, u16)> {
     let (arg, i) = match var {
         Var::Sin(i) | Var::Cos(i) | Var::Q(i) => (Arg::Q, i),
-        Var::Qd(i) | Var::SignQd(i) => (Arg::Qd, i),
+        Var::Qd(i) | Var::SignQd(i) => (*sig.args.iter().find(|a| matches!(a, Arg::Qd(_)))?, i),
         Var::U(i) => (*sig.args.iter().find(|a| matches!(a, Arg::U(_)))?, i),
         Var::QdR(i) => (Arg::QdR, i),
         Var::QddR(i) => (Arg::QddR, i),
@@ -289,12 +364,12 @@ fn emit_function(
     }
     let mut params = Vec::new();
     for &arg in sig.args {
-        let size = if arg == Arg::Lambda {
-            d.p()
-        } else if arg == Arg::Symbols {
-            d.symbol_names.len()
-        } else {
-            d.n()
+        let size = match arg {
+            Arg::Lambda => d.p(),
+            Arg::Symbols => d.symbol_names.len(),
+            Arg::Q => d.nq(),
+            Arg::Qd(_) | Arg::U(_) => d.nv(),
+            Arg::QdR | Arg::QddR => d.n(),
         };
         let mut element_used = vec![false; size];
         let mut sincos = Vec::new();
@@ -362,7 +437,7 @@ fn emit_function(
                 angles.join(", ")
             )),
         }
-        if arg == Arg::Qd {
+        if matches!(arg, Arg::Qd(_)) {
             for &v in &used {
                 if let Var::SignQd(i) = v {
                     code.push_str(&format!("let sg_{i} = if qd_{i} > 0.0 {{ 1.0 }} else if qd_{i} < 0.0 {{ -1.0 }} else {{ 0.0 }};\n"));
@@ -412,8 +487,8 @@ fn emit_function(
         .parse()
         .map_err(|e| format!("generated body of {} does not lex: {e}", f.id.name()))?;
     let fn_name = match precision {
-        Precision::F64 => format_ident!("{}", f.id.name()),
-        Precision::F32 => format_ident!("{}_f32", f.id.name()),
+        Precision::F64 => format_ident!("{}", sig.name(d.floating())),
+        Precision::F32 => format_ident!("{}_f32", sig.name(d.floating())),
     };
     let ret_ty = ret_type(&ret, precision);
     let params_tokens: Vec<TokenStream> = params
@@ -435,7 +510,7 @@ fn emit_function(
             let what = format!(
                 " `{}` in single precision (trigonometry through `sincosf`), for targets \
                  without fast f64.",
-                f.id.name()
+                sig.name(d.floating())
             );
             quote!(#[doc = #what] #[doc = ""] #[doc = #counts])
         }
@@ -461,7 +536,7 @@ fn emit_function(
 fn arg_prefix(arg: Arg) -> &'static str {
     match arg {
         Arg::Q => "q",
-        Arg::Qd => "qd",
+        Arg::Qd(_) => "qd",
         Arg::U(_) => "u",
         Arg::QdR => "qdr",
         Arg::QddR => "qddr",
@@ -539,8 +614,12 @@ pub struct EmitOptions {
     /// half again to the file and its compile time, and unused functions cost nothing at run time.
     pub f32: bool,
     /// Also emit the C ABI (module `c_abi`, `#[no_mangle] extern "C"` functions named
-    /// `NAME_FUNCTION`); its header is [`c_abi::header`]. Off by default.
+    /// `NAME_FUNCTION`); its header is [`c_abi::header`]. Off by default. The C ABI covers the
+    /// fixed-base functions only: a floating-base model asked for it is an error, unless
+    /// `c_abi_fixed_base_only` (the build script's choice over a folder of robots) skips it.
     pub c_abi: bool,
+    /// With `c_abi`: emit it for fixed-base models and leave floating-base ones without it.
+    pub c_abi_fixed_base_only: bool,
 }
 
 impl Default for EmitOptions {
@@ -548,13 +627,14 @@ impl Default for EmitOptions {
         Self {
             f32: true,
             c_abi: false,
+            c_abi_fixed_base_only: false,
         }
     }
 }
 
 /// Operation counts of every generated function, in emission order (what the header prints).
 pub fn op_counts(d: &Derived) -> Vec<(FunctionId, OpCount)> {
-    SIGNATURES
+    signatures(d)
         .iter()
         .filter_map(|sig| {
             d.function(sig.id)
@@ -608,13 +688,13 @@ pub fn emit(
     let mut single_fns = Vec::new();
     let mut derivative_fns = Vec::new();
     let mut counts = Vec::new();
-    for sig in SIGNATURES {
+    for sig in signatures(d) {
         let f = d
             .function(sig.id)
             .ok_or_else(|| format!("internal: function {} was not derived", sig.id.name()))?;
         let public = sig.id == FunctionId::Friction;
         let e = emit_function(d, f, sig, public, Precision::F64)?;
-        counts.push((sig.id.name(), e.count, e.fused));
+        counts.push((sig.name(d.floating()), e.count, e.fused));
         if options.f32 && sig.id != FunctionId::LambdaFromSymbols {
             single_fns.push(emit_function(d, f, sig, true, Precision::F32)?.tokens);
         }
@@ -626,7 +706,12 @@ pub fn emit(
         }
     }
     let struct_doc = format!(
-        " The generated model of robot {spec_name:?}: {n} joints, {p} {}parameters λ ({}), {s} physical symbols.",
+        " The generated model of robot {spec_name:?}: {n} joints{}, {p} {}parameters λ ({}), {s} physical symbols.",
+        if d.floating() {
+            " on a floating base"
+        } else {
+            ""
+        },
         if d.base.is_some() { "base " } else { "" },
         if d.direct {
             "inverse dynamics by Newton–Euler on λ"
@@ -646,57 +731,86 @@ pub fn emit(
     });
     let base_items = d.base.as_ref().map(base::items);
     let c_items = if options.c_abi {
+        if d.floating() {
+            return Err(format!(
+                "the C ABI is generated for fixed-base models only; {spec_name:?} has a floating \
+                 base (base = \"floating\"): generate it without a C header"
+            ));
+        }
         Some(c_abi::items(d, spec_name, type_name)?)
     } else {
         None
     };
-    let file = quote! {
-        #[doc = #struct_doc]
-        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-        pub struct #ty;
+    let file = if d.floating() {
+        floating_file(
+            d,
+            &FloatingItems {
+                ty: &ty,
+                name_lit: &name_lit,
+                joint_lits: &joint_lits,
+                param_lits: &param_lits,
+                param_kinds: &param_kinds,
+                kind_scopes: &kind_scopes,
+                nominal: &nominal,
+                symbol_lits: &symbol_lits,
+                symbol_nominal: &symbol_nominal,
+                gravity: &gravity,
+                trait_fns: &trait_fns,
+                symbol_fns: &symbol_fns,
+                single: single.as_ref(),
+                allow: &allow,
+                struct_doc: &struct_doc,
+            },
+        )
+    } else {
+        quote! {
+            #[doc = #struct_doc]
+            #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+            pub struct #ty;
 
-        #allow
-        impl #ty {
-            /// Number of degrees of freedom N.
-            pub const DOF: usize = #n_lit;
-            /// Number of parameters P (entries of λ).
-            pub const NUM_PARAMS: usize = #p_lit;
-            /// Number of physical symbols S.
-            pub const NUM_SYMBOLS: usize = #s_lit;
-            /// Gravity in the base frame (m/s²).
-            pub const GRAVITY: [f64; 3] = [#(#gravity),*];
-            #base_items
-            #(#inherent_fns)*
+            #allow
+            impl #ty {
+                /// Number of degrees of freedom N.
+                pub const DOF: usize = #n_lit;
+                /// Number of parameters P (entries of λ).
+                pub const NUM_PARAMS: usize = #p_lit;
+                /// Number of physical symbols S.
+                pub const NUM_SYMBOLS: usize = #s_lit;
+                /// Gravity in the base frame (m/s²).
+                pub const GRAVITY: [f64; 3] = [#(#gravity),*];
+                #base_items
+                #(#inherent_fns)*
+            }
+
+            #allow
+            impl ::dynreg::Manipulator<#n_lit, #p_lit> for #ty {
+                const NAME: &'static str = #name_lit;
+                const JOINT_NAMES: [&'static str; #n_lit] = [#(#joint_lits),*];
+                const PARAM_NAMES: [&'static str; #p_lit] = [#(#param_lits),*];
+                const PARAM_KINDS: [::dynreg::ParamKind; #p_lit] = {
+                    use ::dynreg::{#(#kind_scopes),*};
+                    [#(#param_kinds),*]
+                };
+                const NOMINAL: [f64; #p_lit] = [#(#nominal),*];
+                #(#trait_fns)*
+            }
+
+            #[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::similar_names)]
+            impl ::dynreg::Derivatives<#n_lit, #p_lit> for #ty {
+                #(#derivative_fns)*
+            }
+
+            #[allow(clippy::approx_constant, clippy::unreadable_literal)]
+            impl ::dynreg::PhysicalParameters<#s_lit, #p_lit> for #ty {
+                const SYMBOL_NAMES: [&'static str; #s_lit] = [#(#symbol_lits),*];
+                const SYMBOL_NOMINAL: [f64; #s_lit] = [#(#symbol_nominal),*];
+                #(#symbol_fns)*
+            }
+
+            #single
+
+            #c_items
         }
-
-        #allow
-        impl ::dynreg::Manipulator<#n_lit, #p_lit> for #ty {
-            const NAME: &'static str = #name_lit;
-            const JOINT_NAMES: [&'static str; #n_lit] = [#(#joint_lits),*];
-            const PARAM_NAMES: [&'static str; #p_lit] = [#(#param_lits),*];
-            const PARAM_KINDS: [::dynreg::ParamKind; #p_lit] = {
-                use ::dynreg::{#(#kind_scopes),*};
-                [#(#param_kinds),*]
-            };
-            const NOMINAL: [f64; #p_lit] = [#(#nominal),*];
-            #(#trait_fns)*
-        }
-
-        #[allow(clippy::approx_constant, clippy::unreadable_literal, clippy::too_many_lines, clippy::many_single_char_names, clippy::similar_names)]
-        impl ::dynreg::Derivatives<#n_lit, #p_lit> for #ty {
-            #(#derivative_fns)*
-        }
-
-        #[allow(clippy::approx_constant, clippy::unreadable_literal)]
-        impl ::dynreg::PhysicalParameters<#s_lit, #p_lit> for #ty {
-            const SYMBOL_NAMES: [&'static str; #s_lit] = [#(#symbol_lits),*];
-            const SYMBOL_NOMINAL: [f64; #s_lit] = [#(#symbol_nominal),*];
-            #(#symbol_fns)*
-        }
-
-        #single
-
-        #c_items
     };
     let parsed: syn::File =
         syn::parse2(file).map_err(|e| format!("internal: generated code does not parse: {e}"))?;
@@ -714,9 +828,18 @@ pub fn emit(
         "// content hash (FNV-1a 64 of spec and URDF): {:016x}\n",
         provenance.content_hash
     ));
-    header.push_str(&format!(
-        "// N = {n} joints, P = {p} parameters, S = {s} symbols\n"
-    ));
+    if d.floating() {
+        header.push_str(&format!(
+            "// floating base: N = {n} joints, NQ = {} (position, quaternion, joints), NV = {} \
+             (base twist, joint rates), P = {p} parameters, S = {s} symbols\n",
+            d.nq(),
+            d.nv()
+        ));
+    } else {
+        header.push_str(&format!(
+            "// N = {n} joints, P = {p} parameters, S = {s} symbols\n"
+        ));
+    }
     // Which input l_k of the λ-evaluated functions is which entry of λ.
     let mut line = "// lambda:".to_string();
     for (k, name) in d.param_names.iter().enumerate() {
@@ -744,4 +867,95 @@ pub fn emit(
     }
     header.push('\n');
     Ok(header + &formatted)
+}
+
+/// The pieces of a generated file that the floating-base layout arranges differently.
+struct FloatingItems<'a> {
+    ty: &'a proc_macro2::Ident,
+    name_lit: &'a Literal,
+    joint_lits: &'a [Literal],
+    param_lits: &'a [Literal],
+    param_kinds: &'a [TokenStream],
+    kind_scopes: &'a [TokenStream],
+    nominal: &'a [TokenStream],
+    symbol_lits: &'a [Literal],
+    symbol_nominal: &'a [TokenStream],
+    gravity: &'a [TokenStream],
+    trait_fns: &'a [TokenStream],
+    symbol_fns: &'a [TokenStream],
+    single: Option<&'a TokenStream>,
+    allow: &'a TokenStream,
+    struct_doc: &'a str,
+}
+
+/// A floating-base model: `impl dynreg::FloatingBase<NQ, NV, P>` (not `Manipulator`, which
+/// assumes q̇ = v), its sizes, and `PhysicalParameters`.
+fn floating_file(d: &Derived, it: &FloatingItems<'_>) -> TokenStream {
+    let (n, nq, nv, p, s) = (
+        size(d.n()),
+        size(d.nq()),
+        size(d.nv()),
+        size(d.p()),
+        size(d.symbol_names.len()),
+    );
+    let FloatingItems {
+        ty,
+        name_lit,
+        joint_lits,
+        param_lits,
+        param_kinds,
+        kind_scopes,
+        nominal,
+        symbol_lits,
+        symbol_nominal,
+        gravity,
+        trait_fns,
+        symbol_fns,
+        single,
+        allow,
+        struct_doc,
+    } = it;
+    quote! {
+        #[doc = #struct_doc]
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+        pub struct #ty;
+
+        #allow
+        impl #ty {
+            /// Number of joint degrees of freedom n (the base's six not counted).
+            pub const DOF: usize = #n;
+            /// Length of q: the base position (3), its unit quaternion (x, y, z, w), the joints.
+            pub const NQ: usize = #nq;
+            /// Length of v, v̇ and τ: the base twist in the base frame (linear, angular), the joints.
+            pub const NV: usize = #nv;
+            /// Number of parameters P (entries of λ).
+            pub const NUM_PARAMS: usize = #p;
+            /// Number of physical symbols S.
+            pub const NUM_SYMBOLS: usize = #s;
+            /// Gravity in the world frame (m/s²).
+            pub const GRAVITY: [f64; 3] = [#(#gravity),*];
+        }
+
+        #allow
+        impl ::dynreg::FloatingBase<#nq, #nv, #p> for #ty {
+            const NAME: &'static str = #name_lit;
+            const JOINT_NAMES: &'static [&'static str] = &[#(#joint_lits),*];
+            const PARAM_NAMES: [&'static str; #p] = [#(#param_lits),*];
+            const PARAM_KINDS: [::dynreg::ParamKind; #p] = {
+                use ::dynreg::{#(#kind_scopes),*};
+                [#(#param_kinds),*]
+            };
+            const NOMINAL: [f64; #p] = [#(#nominal),*];
+            #(#trait_fns)*
+        }
+
+        #[allow(clippy::approx_constant, clippy::unreadable_literal)]
+        impl ::dynreg::PhysicalParameters<#s, #p> for #ty {
+            const SYMBOL_NAMES: [&'static str; #s] = [#(#symbol_lits),*];
+            const SYMBOL_NOMINAL: [f64; #s] = [#(#symbol_nominal),*];
+            #(#symbol_fns)*
+        }
+
+        #single
+    }
 }
