@@ -231,3 +231,51 @@ fn c_header_writes_the_header_and_the_c_abi_and_check_reads_both() {
     );
     assert!(!message.contains("planar2.rs is stale"), "{message}");
 }
+
+/// A floating-base model has no C ABI: asked for one on the command line it is an error naming
+/// the spec; the Builder (a folder of robots) leaves it out and lists the model in
+/// `for_each_floating_robot!`, not `for_each_robot!`.
+#[test]
+fn a_floating_model_gets_no_c_abi_and_its_own_index_macro() {
+    let solo = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../robots/solo12_floating/robot.toml"
+    );
+    let dir = scratch("floating_c_header");
+    let header = dir.join("solo12_floating.h");
+    let out = dynreg(&[
+        "generate",
+        solo,
+        "-o",
+        dir.join("solo12_floating.rs").to_str().expect("UTF-8"),
+        "--c-header",
+        header.to_str().expect("UTF-8"),
+    ]);
+    let err = stderr(&out);
+    assert!(!out.status.success());
+    assert!(
+        err.contains("solo12_floating") && err.contains("fixed-base models only"),
+        "{err}"
+    );
+    assert!(!header.exists());
+    let out_dir = scratch("floating_builder");
+    let built = dynreg_codegen::Builder::new()
+        .specs([PLANAR2, solo])
+        .c_abi(true)
+        .include_file("robots.rs")
+        .out_dir(&out_dir)
+        .quiet()
+        .generate()
+        .expect("both generate");
+    assert!(built[0].c_header.is_some() && built[1].c_header.is_none());
+    assert!(built[1].floating && !built[0].floating);
+    let index = std::fs::read_to_string(out_dir.join("robots.rs")).expect("index");
+    assert!(
+        index.contains("$callback!(planar2, Planar2, 2, ")
+            && index.contains("$callback!(solo12_floating, Solo12Floating, 19, 18, 130);"),
+        "{index}"
+    );
+    let fixed = &index[index.find("macro_rules! for_each_robot").unwrap()..];
+    let fixed = &fixed[..fixed.find("for_each_floating_robot").unwrap()];
+    assert!(!fixed.contains("solo12_floating"), "{index}");
+}

@@ -104,14 +104,14 @@ fn inspect_floating_base() {
         "{stderr}"
     );
 
-    // A spec with base = "floating": the floating section, and no operation counts.
+    // A spec with base = "floating": the floating section, and the generated functions' counts.
     let dir = tempfile::tempdir().unwrap();
     let spec = dir.path().join("robot.toml");
     let ur5 = repo.join("robots/ur5/robot.urdf");
     std::fs::write(
         &spec,
         format!(
-            "urdf = {:?}\ntip = \"tool0\"\nbase = \"floating\"\n",
+            "urdf = {:?}\ntip = \"tool0\"\nbase = \"floating\"\nstandard_bodies = true\n",
             ur5.to_str().unwrap()
         ),
     )
@@ -130,8 +130,17 @@ fn inspect_floating_base() {
     );
     assert!(
         stdout.contains(
-            "operation counts unavailable: the generator does not emit floating-base models"
+            "operations of the generated floating-base functions (dynreg::FloatingBase, nq = 13, \
+             nv = 12), λ at run time (70 parameters):"
         ),
         "{stdout}"
     );
+    for name in [
+        "inverse_dynamics",
+        "mass_matrix",
+        "regressor",
+        "tip_jacobian_dot_v",
+    ] {
+        assert!(stdout.contains(&format!("\n  {name} ")), "{name}: {stdout}");
+    }
 }

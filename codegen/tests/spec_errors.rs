@@ -681,8 +681,9 @@ fn a_payload_position_can_be_uncertain() {
     );
 }
 
-/// `base = "floating"`: accepted by the spec (the root floats, `floating_base` set), refused by
-/// the generator with a message that says what evaluates it; and its errors.
+/// `base = "floating"`: accepted by the spec (the root floats, `floating_base` set) and derived
+/// over nv = 6 + n; what the generator does not do yet (base parameters, the C ABI) is a clear
+/// error; and the spec's own errors.
 #[test]
 fn floating_base() {
     let dir = tempfile::tempdir().unwrap();
@@ -703,9 +704,35 @@ fn floating_base() {
     assert_eq!(spec.base, 0);
     let e = derive(&model, &spec).unwrap_err().to_string();
     assert!(
-        e.contains("ur5_floating/robot.toml")
-            && e.contains("field `base`")
-            && e.contains("dynreg eval --floating"),
+        e.contains("ur5_floating/robot.toml") && e.contains("no uncertain parameter"),
+        "{e}"
+    );
+    let standard = write(
+        "ur5_standard_floating",
+        &format!("urdf = {ur5:?}\ntip = \"tool0\"\nbase = \"floating\"\nstandard_bodies = true\n"),
+    );
+    let (spec, model) = Spec::load(&standard).unwrap();
+    let derived = derive(&model, &spec).unwrap();
+    assert!(derived.floating());
+    assert_eq!((derived.nq(), derived.nv(), derived.p()), (13, 12, 70));
+    assert_eq!(&derived.param_names()[..2], ["world.m", "world.mcx"]);
+    let e = dynreg_codegen::generate_to_string(&standard);
+    assert!(e.is_ok(), "{e:?}");
+    let base = write(
+        "ur5_floating_base_parameters",
+        &format!(
+            "urdf = {ur5:?}\ntip = \"tool0\"\nbase = \"floating\"\nstandard_bodies = true\n\
+             base_parameters = true\n"
+        ),
+    );
+    let (spec, model) = Spec::load(&base).unwrap();
+    let e = dynreg_codegen::derive_model(&model, &spec)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("ur5_floating_base_parameters/robot.toml")
+            && e.contains("field `base_parameters`")
+            && e.contains("floating-base"),
         "{e}"
     );
     let fixed = write(

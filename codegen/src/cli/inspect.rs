@@ -103,12 +103,25 @@ fn op_count_report(args: &Args, model: &Model) -> Result<String, String> {
                 if !args.floating {
                     out.push_str(&floating_report(&spec_model)?);
                 }
+                let derived = derive_model(&spec_model, &spec).map_err(|e| e.to_string())?;
                 let _ = writeln!(
                     out,
-                    "\noperation counts unavailable: the generator does not emit floating-base \
-                     models (base = \"floating\" in {})",
-                    path.display()
+                    "\noperations of the generated floating-base functions (dynreg::FloatingBase, \
+                     nq = {}, nv = {}), λ at run time ({} parameters):",
+                    derived.nq(),
+                    derived.nv(),
+                    derived.p()
                 );
+                for (id, c) in op_counts(&derived) {
+                    let _ = writeln!(
+                        out,
+                        "  {:<22} {:>6} / {:>6} / {:>5}",
+                        crate::emit::function_name(&derived, id),
+                        c.mul,
+                        c.add,
+                        c.neg
+                    );
+                }
                 return Ok(out);
             }
             (spec, spec_model)

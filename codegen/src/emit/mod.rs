@@ -632,6 +632,14 @@ impl Default for EmitOptions {
     }
 }
 
+/// A function's name in the generated code of `d` (the floating trait names J̇·v after v).
+pub(crate) fn function_name(d: &Derived, id: FunctionId) -> &'static str {
+    signatures(d)
+        .iter()
+        .find(|sig| sig.id == id)
+        .map_or(id.name(), |sig| sig.name(d.floating()))
+}
+
 /// Operation counts of every generated function, in emission order (what the header prints).
 pub fn op_counts(d: &Derived) -> Vec<(FunctionId, OpCount)> {
     signatures(d)
