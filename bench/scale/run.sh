@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Generator scale: bench/scale/run.sh [SPEC...]
-# For each spec (default: planar2_rigid, ur5_standard, panda and the 12-DoF dual_ur5 tree of
-# bench/scale/dual_ur5) reports the generation time and peak memory of `dynreg generate`
+# For each spec (default: planar2_rigid, ur5_standard, panda, the 12-DoF dual_ur5 tree of
+# bench/scale/dual_ur5, and on a floating base solo12, tiago and talos) reports the generation time and peak memory of `dynreg generate`
 # (/usr/bin/time -v), the generated lines, and the release compile time of the generated file
 # alone (a one-file crate whose dependencies are built beforehand). Writes bench/out/scale.md.
 set -euo pipefail
@@ -9,7 +9,8 @@ cd "$(dirname "$0")/../.."
 ROOT=$(pwd)
 SPECS=("$@")
 [ ${#SPECS[@]} -gt 0 ] || SPECS=(bench/specs/planar2_rigid/robot.toml robots/ur5_standard/robot.toml
-  robots/panda/robot.toml bench/scale/dual_ur5/robot.toml)
+  robots/panda/robot.toml bench/scale/dual_ur5/robot.toml robots/solo12_floating/robot.toml
+  robots/tiago_floating/robot.toml tests/specs/talos_floating/robot.toml)
 OUT=$ROOT/bench/out/scale
 mkdir -p "$OUT"
 export RUSTFLAGS="${RUSTFLAGS:-} -C target-cpu=native"
@@ -55,11 +56,17 @@ for spec in "${SPECS[@]}"; do
   wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {n = split($2, t, ":"); print t[n - 1] * 60 + t[n]}' "$log")
   rss_kb=$(awk -F': ' '/Maximum resident set size/ {print $2}' "$log")
   lines=$(wc -l < "$gen")
-  # Header line "// N = 6 joints, P = 60 parameters, ...".
-  dof=$(sed -nE 's|^// N = ([0-9]+) joints.*|\1|p' "$gen" | head -1)
-  params=$(sed -nE 's|^// N = [0-9]+ joints, P = ([0-9]+) parameters.*|\1|p' "$gen" | head -1)
+  # Header line "// N = 6 joints, P = 60 parameters, ..." or, for a floating base,
+  # "// floating base: N = 12 joints, NQ = 19 (...), NV = 18 (...), P = 130 parameters, ...".
+  dof=$(sed -nE 's|^// (floating base: )?N = ([0-9]+) joints.*|\2|p' "$gen" | head -1)
+  params=$(sed -nE 's|^// (floating base: )?N = [0-9]+ joints.* P = ([0-9]+) parameters.*|\2|p' "$gen" | head -1)
   ty=$(sed -nE 's/^pub struct ([A-Za-z0-9_]+);/\1/p' "$gen" | head -1)
-  sed -e "s|@MODEL@|$gen|" -e "s|@TYPE@|$ty|" "$ROOT/bench/scale/main.rs.in" > "$CRATE/src/main.rs"
+  template=main.rs.in
+  if grep -q '^// floating base:' "$gen"; then
+    template=main_floating.rs.in
+    dof="6 + $dof"
+  fi
+  sed -e "s|@MODEL@|$gen|" -e "s|@TYPE@|$ty|" "$ROOT/bench/scale/$template" > "$CRATE/src/main.rs"
   t0=$(date +%s.%N)
   cargo build -q --release --manifest-path "$CRATE/Cargo.toml" --target-dir "$CRATE_TARGET"
   t1=$(date +%s.%N)

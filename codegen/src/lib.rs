@@ -36,6 +36,6 @@ pub use derive::{
     base_parameters, derive, derive_model, nominal_op_counts, reduce,
 };
 pub use dynreg::ParamKind;
-pub use emit::op_counts;
+pub use emit::{function_name, op_counts};
 pub use expr::{NumPoly, OpCount};
 pub use spec::{JointExtras, Spec};

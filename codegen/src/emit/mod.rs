@@ -632,8 +632,9 @@ impl Default for EmitOptions {
     }
 }
 
-/// A function's name in the generated code of `d` (the floating trait names J̇·v after v).
-pub(crate) fn function_name(d: &Derived, id: FunctionId) -> &'static str {
+/// A function's name in the generated code of `d` (the floating trait names J̇·v after v), as
+/// the header and `dynreg inspect` print it next to [`op_counts`].
+pub fn function_name(d: &Derived, id: FunctionId) -> &'static str {
     signatures(d)
         .iter()
         .find(|sig| sig.id == id)
