@@ -263,8 +263,8 @@ pub struct Spec {
     /// Index into `Model::links` of the base frame (the root when the base floats).
     pub base: usize,
     /// `base = "floating"`: the root link floats on a free-flyer joint (see
-    /// `numeric::floating`). Only the numeric oracle evaluates such a model; the generator
-    /// refuses it.
+    /// `numeric::floating`); the generator emits a `dynreg::FloatingBase` model
+    /// (`derive::floating`).
     pub floating_base: bool,
     /// Index into `Model::links` of the tip frame G(q).
     pub tip: usize,
