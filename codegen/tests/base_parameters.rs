@@ -200,6 +200,8 @@ fn robot_specs() -> Vec<PathBuf> {
         .filter_map(|e| e.ok())
         .map(|e| e.path().join("robot.toml"))
         .filter(|p| p.is_file())
+        // A floating-base model has no base parameters yet (refused, see spec_errors.rs).
+        .filter(|p| Spec::load(p).is_ok_and(|(spec, _)| !spec.floating_base))
         .collect();
     specs.sort();
     specs.push(repo().join("tests/specs/tilted/robot.toml"));

@@ -718,6 +718,11 @@ fn floating_base() {
     assert_eq!(&derived.param_names()[..2], ["world.m", "world.mcx"]);
     let e = dynreg_codegen::generate_to_string(&standard);
     assert!(e.is_ok(), "{e:?}");
+    let mut derived = derived;
+    let e = dynreg_codegen::base_parameters(&mut derived)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("floating-base model"), "{e}");
     let base = write(
         "ur5_floating_base_parameters",
         &format!(

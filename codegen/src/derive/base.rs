@@ -289,6 +289,12 @@ fn term(coefficient: f64, name: &str) -> String {
 /// Finds the base parameters of a derived (full) model. Adds the regrouping checks to its graph
 /// (unreachable from every function, so the output does not change).
 pub fn base_parameters(d: &mut Derived) -> Result<BaseParameters, Error> {
+    if d.floating() {
+        return Err(Error::new(
+            "base parameters of a floating-base model are not computed yet (the full regressor, \
+             base rows included, is generated)",
+        ));
+    }
     let regressor = d
         .function(FunctionId::Regressor)
         .ok_or_else(|| Error::new("internal: the regressor was not derived"))?
