@@ -2,7 +2,7 @@
 """Compare `dynreg eval` with Pinocchio on any fixed-base URDF, mimic joints included.
 
 Usage (from the repo root, after `cargo build --release -p dynreg-codegen`):
-    python3 tools/compare_urdf.py ROBOT.urdf [ROBOT.urdf ...]
+    python3 tools/compare_urdf.py [--floating] ROBOT.urdf [ROBOT.urdf ...]
 
 For each file: draws 5 random states, evaluates M, c, g, tau, Y and the pose and Jacobian of
 every link with both tools (joints matched by name), and prints the worst relative difference.
@@ -13,6 +13,11 @@ A URDF with mimic joints is loaded with `mimic=True` (its mimic chains flattened
 Pinocchio 4.1 needs); states are drawn over the degrees of freedom, and Y is compared with
 Gᵀ·Y_bodies of the same URDF with every joint independent (Pinocchio 4.1 has no regressor for
 mimic models).
+
+With `--floating` the root link floats: Pinocchio's model has a `JointModelFreeFlyer` root joint
+and dynreg runs `eval --floating`; states add a random base position and a unit quaternion
+(uniform on the sphere) and random base velocity and acceleration; Y includes the base body's
+columns and the six base rows. Mimic joints are handled as above, diag(1₆, G) in place of G.
 """
 
 import json
@@ -28,6 +33,7 @@ import pinocchio as pin
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from pinocchio_fixtures import coupling, flattened, sample, to_pin_q, urdf_tree  # noqa: E402
+from pinocchio_floating_fixtures import Floating, random_state  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 DYNREG = Path(os.environ.get("DYNREG", ROOT / "target" / "release" / "dynreg"))
@@ -100,14 +106,42 @@ def compare(path):
     return worst
 
 
+def compare_floating(path):
+    fl = Floating(path)
+    rng = np.random.default_rng(zlib.crc32(("floating " + str(path)).encode()))
+    states = [random_state(rng, fl.joints) for _ in range(5)]
+    worst = {}
+    for link in fl.links:
+        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+            json.dump({"points": [{"q": list(np.concatenate([b, qu, q])), "v": list(v), "a": list(a)}
+                                  for b, qu, q, v, a in states]}, f)
+        run = subprocess.run([str(DYNREG), "eval", str(path), "--floating", "--points", f.name,
+                              "--frame", link], capture_output=True, text=True)
+        Path(f.name).unlink()
+        if run.returncode != 0:
+            return f"dynreg rejected it: {run.stderr.strip()}"
+        ours = json.loads(run.stdout)
+        for state, pt in zip(states, ours["points"]):
+            tau, g, c, M, Y = fl.evaluate(*state)
+            p, R, J = fl.frame(link)
+            pairs = {"M": (pt["M"], M), "c": (pt["c"], c), "g": (pt["g"], g), "tau": (pt["tau"], tau),
+                     "Y": (pt["Y"], Y), "p": (pt["fk"]["p"], p), "R": (pt["fk"]["R"], R),
+                     "J": (pt["J"], J)}
+            for key, (x, y) in pairs.items():
+                worst[key] = max(worst.get(key, 0.0), rel(x, y))
+    return worst
+
+
 def main():
-    paths = [Path(p) for p in sys.argv[1:]]
+    args = sys.argv[1:]
+    floating = "--floating" in args
+    paths = [Path(p) for p in args if p != "--floating"]
     if not paths:
         sys.exit(__doc__)
     failed = False
     for path in paths:
         try:
-            result = compare(path)
+            result = compare_floating(path) if floating else compare(path)
         except Exception as error:  # Pinocchio or our tree walk refused the file
             print(f"{path}: skipped ({error})")
             continue
