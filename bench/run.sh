@@ -63,6 +63,7 @@ for run in $(seq 1 "$RUNS"); do
     cargo bench -q -p dynreg-bench --bench dynamics -- "$FILTER" > "$OUT/dynreg.log.$run" 2>&1 || echo "cargo bench failed, see $OUT/dynreg.log.$run"
     if [[ " ${ROBOTS[*]} " == *" panda "* ]]; then
       cargo bench -q -p dynreg-bench --bench controller >> "$OUT/dynreg.log.$run" 2>&1 || echo "controller bench failed, see $OUT/dynreg.log.$run"
+      cargo bench -q -p dynreg-bench --bench ident >> "$OUT/dynreg.log.$run" 2>&1 || echo "ident bench failed, see $OUT/dynreg.log.$run"
     fi
     "$PY" bench/table.py collect "$run"
   fi

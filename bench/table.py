@@ -248,6 +248,7 @@ def print_table(robots):
                     t64 = times.get((robot, f, "dynreg"))
                     print(f"| {robot} | {label} | {a:.2e} | {r:.2e} | {fmt_ns(t32) if t32 else ''} | {fmt_ns(t64) if t32 else ''} |")
         print()
+    print_whole_calls()
     for note in sorted(NOTES):
         print("note: " + note)
     dofs = sorted({int(m.split("N=")[1].split()[0]) for m in meta.values() if "N=" in m})
@@ -261,6 +262,40 @@ def print_table(robots):
         print("targets missed: none")
     else:
         print("dynreg column missing (generated crate not built; see bench/out/dynreg.log.*)")
+
+
+
+# Criterion groups timed as whole calls (one iteration = what the label says), last run only.
+WHOLE_CALLS = [
+    ("panda_slotine_li", "slotine_li_step_euler", 64, "Panda, Slotine–Li step, Euler"),
+    ("panda_slotine_li", "slotine_li_step_normalized", 64, "Panda, Slotine–Li step, normalized"),
+    ("panda_composite_computed_torque", "composite_step_least_squares", 64, "Panda, composite step, least squares"),
+    ("panda_composite_computed_torque", "computed_torque_step", 64, "Panda, computed-torque step"),
+    ("ident", "panda_stacked_base_regressor_10000", 1, "Panda, stacked base regressor, 10,000 samples (70,000 × 43)"),
+    ("ident", "panda_stacked_full_regressor_10000", 1, "Panda, stacked full regressor, 10,000 samples (70,000 × 70)"),
+]
+
+
+def print_whole_calls():
+    """Controller steps besides Nam's and the identification benches: criterion's median time per
+    call (per iteration divided by the calls in it), from the last run."""
+    home = criterion_home()
+    rows = []
+    for group, bench, calls, label in WHOLE_CALLS:
+        sample = home / group / bench / "new" / "sample.json"
+        if sample.exists():
+            d = json.loads(sample.read_text())
+            ns = statistics.median(t / n for t, n in zip(d["times"], d["iters"])) / calls
+            unit = f"{ns:.0f} ns" if ns < 1e3 else f"{ns / 1e3:.2f} µs" if ns < 1e6 else f"{ns / 1e6:.1f} ms"
+            rows.append((label, unit))
+    if rows:
+        print("Whole calls (criterion median per call, last run):")
+        print()
+        print("| what | time |")
+        print("|---|---:|")
+        for label, t in rows:
+            print(f"| {label} | {t} |")
+        print()
 
 
 def main():
