@@ -58,7 +58,7 @@ pub(crate) fn generate_one(spec_path: &Path, options: EmitOptions) -> Result<Gen
         ..options
     };
     let shown = spec_path.display().to_string();
-    crate::spec::limits::check_derived(&derived, &shown)?;
+    crate::spec::limits::check_derived(&derived, &shown, options.f32)?;
     let provenance = Provenance {
         spec: spec_display_name(spec_path),
         urdf: spec.urdf_as_written.clone(),

@@ -319,7 +319,8 @@ pub fn generate(data: &[u8]) {
     let Ok(derived) = derive(model, &spec) else {
         return;
     };
-    if limits::check_derived(&derived, "fuzz/robot.toml").is_err() {
+    let options = crate::emit::EmitOptions::default();
+    if limits::check_derived(&derived, "fuzz/robot.toml", options.f32).is_err() {
         return;
     }
     let provenance = Provenance {
@@ -327,13 +328,7 @@ pub fn generate(data: &[u8]) {
         urdf: "robot.urdf".to_string(),
         content_hash: 0,
     };
-    if let Ok(source) = emit(
-        &derived,
-        &spec.name,
-        &spec.type_name,
-        &provenance,
-        crate::emit::EmitOptions::default(),
-    ) {
+    if let Ok(source) = emit(&derived, &spec.name, &spec.type_name, &provenance, options) {
         // `check_derived` passed, so emission must not have produced a non-finite constant.
         assert!(
             limits::check_source(&source, "fuzz").is_ok(),

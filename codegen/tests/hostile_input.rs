@@ -521,3 +521,42 @@ fn names_with_bidirectional_controls_are_escaped_when_printed() {
     let e = urdf_error(&xml.replace("value=\"1\"", "value=\"x\""));
     assert!(!e.contains('\u{202e}') && e.contains("l\\u{202e}1"), "{e}");
 }
+
+/// Values finite in f64 but beyond f32's range: the single-precision twins would hold
+/// `f32::INFINITY`. Refused by the check on the derived model, before emission, with a message
+/// that says why. The spec is the one a fuzzer found (`generate` target), on its robot.
+#[test]
+fn constants_beyond_single_precision_are_refused_before_emission() {
+    let dir = scratch("beyond_f32");
+    std::fs::write(dir.join("robot.urdf"), dynreg_codegen::fuzzing::FUZZ_URDF).expect("URDF");
+    let spec = dir.join("robot.toml");
+    std::fs::write(&spec, BEYOND_F32_SPEC).expect("spec written");
+    refused_everywhere(&spec, &["beyond single precision's range", "too large"]);
+}
+
+const BEYOND_F32_SPEC: &str = r#"urdf = "robot.urdf"
+tip = "l3"
+gravity = [0.5, 3.25, 1e12]
+[[joint]]
+name = "j2"
+viscous = -0.0
+uncertain = ["origin.z"]
+[[payload]]
+name = "p1"
+link = "tip"
+mass = 0
+xyz = [1e-3, 0, -0.0]
+uncertain = ["mass"]
+[[link]]
+name = "l2"
+uncertain = ["iyz"]
+[[joint]]
+name = "j1"
+viscous = 3.25
+uncertain = ["origin.z"]
+[[bind]]
+link = "l1"
+field = "com.pitch"
+sin = "l2.iyz^64 * 1e-3^64 + (j1.origin.z + 1)"
+cos = "0^2"
+"#;

@@ -159,7 +159,11 @@ pub(super) fn check_values(
 
 /// What is about to be emitted holds only finite numbers, and no λ entry raises a symbol beyond
 /// [`MAX_DYNAMICS_EXPONENT`]; `shown` names the spec in the message.
-pub fn check_derived(derived: &crate::derive::Derived, shown: &str) -> Result<(), Error> {
+pub fn check_derived(
+    derived: &crate::derive::Derived,
+    shown: &str,
+    single_precision: bool,
+) -> Result<(), Error> {
     let fail = |what: String| Err(Error::new(format!("{shown}: {what}")));
     for (monomial, name) in derived.lambda.iter().zip(&derived.param_names) {
         if let Some(&(_, e)) = monomial.iter().find(|&&(_, e)| e > MAX_DYNAMICS_EXPONENT) {
@@ -202,6 +206,18 @@ pub fn check_derived(derived: &crate::derive::Derived, shown: &str) -> Result<()
                     "a coefficient of the dynamics is {} (the spec's values overflow when \
                      multiplied out): not a finite number",
                     f64::from_bits(bits)
+                ));
+            }
+            // The f32 twins hold every constant rounded to f32: beyond its range it is infinite.
+            Node::Const(bits)
+                if single_precision && f64::from_bits(bits).abs() > f32::MAX as f64 =>
+            {
+                return fail(format!(
+                    "a coefficient of the dynamics is {:e}, beyond single precision's range \
+                     (±{:e}) that the generated f32 functions hold: the spec's values (gravity, \
+                     masses, lengths, symbol nominals) are too large when multiplied out",
+                    f64::from_bits(bits),
+                    f32::MAX
                 ));
             }
             Node::Const(_) | Node::Var(_) => {}
