@@ -76,7 +76,7 @@ int planar2_regressor(const double q[PLANAR2_DOF], const double qd[PLANAR2_DOF],
    2 mul, 1 add, 0 neg, 1 multiply-add. */
 int planar2_known(const double q[PLANAR2_DOF], const double qd[PLANAR2_DOF], const double u[PLANAR2_DOF], double out[2]);
 
-/* Y(q, qd, qd_r, qdd_r) of Slotine-Li: D qdd_r + C qd_r + friction + g: out is 2 x 2, column-major.
+/* Y(q, qd, qd_r, qdd_r) of Slotine-Li: D qdd_r + C qd_r + friction(qd_r) + g: out is 2 x 2, column-major.
    14 mul, 10 add, 0 neg, 6 multiply-add. */
 int planar2_regressor_slotine_li(const double q[PLANAR2_DOF], const double qd[PLANAR2_DOF], const double qd_r[PLANAR2_DOF], const double qdd_r[PLANAR2_DOF], double out[4]);
 

@@ -76,7 +76,7 @@ int ur5_regressor(const double q[UR5_DOF], const double qd[UR5_DOF], const doubl
    178 mul, 128 add, 0 neg, 104 multiply-add. */
 int ur5_known(const double q[UR5_DOF], const double qd[UR5_DOF], const double u[UR5_DOF], double out[6]);
 
-/* Y(q, qd, qd_r, qdd_r) of Slotine-Li: D qdd_r + C qd_r + friction + g: out is 6 x 8, column-major.
+/* Y(q, qd, qd_r, qdd_r) of Slotine-Li: D qdd_r + C qd_r + friction(qd_r) + g: out is 6 x 8, column-major.
    230 mul, 141 add, 0 neg, 130 multiply-add. */
 int ur5_regressor_slotine_li(const double q[UR5_DOF], const double qd[UR5_DOF], const double qd_r[UR5_DOF], const double qdd_r[UR5_DOF], double out[48]);
 

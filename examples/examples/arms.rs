@@ -12,7 +12,7 @@
 //! ROBOT: ur5, ur5_standard, ur5_base, kinova, panda, panda_base, xarm7.
 //!
 //! `--trace RUN` prints run RUN of the `--only` robot instead: every 0.2 s the tracking error,
-//! the range of the eigenvalues of D(q;λ)⁻¹D(q;λ̂) and the parameter furthest from the truth
+//! ‖τ‖, the range of the eigenvalues of D(q;λ)⁻¹D(q;λ̂) and the parameter furthest from the truth
 //! (in units of `profile::parameter_scale`). A base-parameter model (`*_base`) runs against a
 //! plant of its standard model with the payload; its λ̂(0) is the base part of the perturbed
 //! standard λ. The xArm7's plant integrates its Coulomb friction regularized
@@ -58,6 +58,9 @@ fn progress(name: &'static str, runs: usize) -> impl Fn(usize) + Sync {
 
 fn row(name: &str, n: usize, p: usize, o: &SweepOutcome, seconds: f64) -> String {
     eprintln!();
+    if !o.unbounded_runs.is_empty() {
+        eprintln!("{name}: runs not bounded {:?}", o.unbounded_runs);
+    }
     format!(
         "| {name} | {n} | {p} | {} | {}/{} | {}/{} | {:.2e} | {:.2e} | {:.1e} | {} | {seconds:.0} |\n",
         o.runs,
@@ -145,15 +148,29 @@ where
     out
 }
 
-/// Run `index` of the sweep, printed every 0.2 s (see the module docs).
-fn trace<M, const N: usize, const P: usize>(model: &M, settings: &SweepSettings, index: usize)
-where
+/// Run `index` of the sweep, printed every 0.2 s (see the module docs): `model` against a plant
+/// of `plant_model` with the payload, as [`tuned::sweep_on`] runs it (the start blend included).
+fn trace<M, MP, const N: usize, const PP: usize, const P: usize>(
+    model: &M,
+    plant_model: &MP,
+    to_model: impl Fn(&dynreg::Vector<PP>) -> dynreg::Vector<P>,
+    settings: &SweepSettings,
+    index: usize,
+) where
     M: Manipulator<N, P> + Clone,
+    MP: Manipulator<N, PP> + Clone,
 {
-    let case = tuned::sweep_case(model, settings, index);
-    let truth = profile::payload_truth(model);
-    let plant = Plant::new(model.clone(), truth);
-    let t = match tuned::run_law(settings.law, model, &plant, &case, settings.tuning) {
+    let case = tuned::sweep_case_on(plant_model, &to_model, settings, index);
+    let truth = to_model(&profile::payload_truth(plant_model));
+    let plant = Plant::new(plant_model.clone(), profile::payload_truth(plant_model));
+    let t = match tuned::run_law_blended(
+        settings.law,
+        model,
+        &plant,
+        &case,
+        settings.tuning,
+        settings.start_blend,
+    ) {
         Ok(t) => t,
         Err(e) => return eprintln!("{e}"),
     };
@@ -169,9 +186,10 @@ where
         let off = (s.lambda_hat - truth).component_div(&scale);
         let worst = off.iamax();
         println!(
-            "t {:6.2}  ‖q − q_d‖ {:.2e}  eig(D⁻¹D̂) [{:+.2}, {:+.2}]  worst {} {:+.1}",
+            "t {:6.2}  ‖q − q_d‖ {:.2e}  ‖τ‖ {:.2e}  eig(D⁻¹D̂) [{:+.2}, {:+.2}]  worst {} {:+.1}",
             s.t,
             (s.q - s.q_desired).norm(),
+            s.torque.norm(),
             values.min(),
             values.max(),
             M::PARAM_NAMES[worst],
@@ -412,11 +430,22 @@ fn main() -> std::io::Result<()> {
     }
     if let Some(run) = value("--trace").and_then(|x| x.parse().ok()) {
         match only.as_deref() {
-            Some("ur5_standard") => trace(&Ur5Standard, &d, run),
-            Some("kinova") => trace(&Kinova, &d, run),
-            Some("panda") => trace(&Panda, &d, run),
-            Some("xarm7") => trace(&Xarm7, &d, run),
-            _ => eprintln!("--trace needs --only ur5_standard, kinova, panda or xarm7"),
+            Some("ur5") => trace(&Ur5, &Ur5, |x| *x, &d, run),
+            Some("ur5_standard") => trace(&Ur5Standard, &Ur5Standard, |x| *x, &d, run),
+            Some("ur5_base") => trace(
+                &Ur5Base,
+                &Ur5Standard,
+                |x| Ur5Base.base_from_full(x),
+                &d,
+                run,
+            ),
+            Some("kinova") => trace(&Kinova, &Kinova, |x| *x, &d, run),
+            Some("panda") => trace(&Panda, &Panda, |x| *x, &d, run),
+            Some("panda_base") => {
+                trace(&PandaBase, &Panda, |x| PandaBase.base_from_full(x), &d, run)
+            }
+            Some("xarm7") => trace(&Xarm7, &Xarm7, |x| *x, &d, run),
+            _ => eprintln!("--trace needs --only ROBOT"),
         }
         return Ok(());
     }

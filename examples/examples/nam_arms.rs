@@ -7,8 +7,9 @@
 //!
 //! `cargo run --release --example nam_arms [-- RUNS [ROBOT [KAPPA]]]` (default 8 runs on ur5,
 //! kinova and panda; KAPPA overrides κ). `-- --trace ROBOT RUN [KAPPA]` prints one run every
-//! second: ‖q − q_d‖, ‖λ̂ − λ‖/‖λ‖, the eigenvalue range of D(q; λ)⁻¹D(q; λ̂), λ_min of both,
-//! projected and fallback samples, and the parameters furthest from the truth.
+//! second: ‖q − q_d‖ and its largest joint, ‖λ̂ − λ‖/‖λ‖, the eigenvalue range of
+//! D(q; λ)⁻¹D(q; λ̂), λ_min of both, projected and fallback samples, and the parameters furthest
+//! from the truth.
 //!
 //! Settings by environment (one factor at a time): `REL=0` (Γ = I, the paper's metric), `SIGMA`
 //! and `M0` (σ-modification toward the nominal λ, switching threshold as a fraction of
@@ -149,10 +150,14 @@ where
             .iter()
             .map(|&i| format!("{} {:+.1}", M::PARAM_NAMES[i], off[i]))
             .collect();
+        let e = s.q - s.q_desired;
+        let joint = e.iamax();
         println!(
-            "t {:6.2} e {:.2e} dl {:.2e} D⁻¹D̂ {ratio} dmin {:+.2e}/{:.2e} proj {projected} fb {fallback} |tau| {:.1e} {}",
+            "t {:6.2} e {:.2e} (joint {}: {:+.2e}) dl {:.2e} D⁻¹D̂ {ratio} dmin {:+.2e}/{:.2e} proj {projected} fb {fallback} |tau| {:.1e} {}",
             s.t,
-            (s.q - s.q_desired).norm(),
+            e.norm(),
+            joint + 1,
+            e[joint],
             (s.lambda_hat - truth).norm() / truth.norm(),
             dmin,
             tmin,
@@ -172,7 +177,9 @@ fn main() {
         match args.get(1).map(String::as_str) {
             Some("ur5") => trace(&Ur5, index, kappa),
             Some("kinova") => trace(&Kinova, index, kappa),
-            _ => trace(&Panda, index, kappa),
+            Some("panda") => trace(&Panda, index, kappa),
+            Some("xarm7") => trace(&Xarm7, index, kappa),
+            other => eprintln!("--trace ROBOT: ur5, kinova, panda or xarm7, not {other:?}"),
         }
         return;
     }

@@ -293,6 +293,8 @@ pub struct SweepOutcome {
     /// Median over the bounded runs of ‖λ̂(end) − λ‖/‖λ‖, λ the plant's (the controller
     /// model's part of it for a base-parameter model).
     pub median_estimate_error: f64,
+    /// The indices of the runs that did not stay bounded (`--trace` replays one).
+    pub unbounded_runs: Vec<usize>,
 }
 
 /// The case of run `index`: plant with the 2 kg payload, λ̂(0) the perturbed nominal λ.
@@ -440,6 +442,12 @@ where
             .get(estimates.len() / 2)
             .copied()
             .unwrap_or(f64::NAN),
+        unbounded_runs: results
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| !r.is_some_and(|r| r.0))
+            .map(|(i, _)| i)
+            .collect(),
     }
 }
 

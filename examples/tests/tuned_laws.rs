@@ -1,6 +1,6 @@
 //! The model-tuned gradient laws: gains as the tuning module documents them; Slotine–Li bounded
 //! and converged on the UR5 where forward Euler runs away; the composite law reaching the
-//! targets on the UR5, the Kinova and the Panda and identifying the base parameters of the UR5
+//! targets on the UR5, the Kinova, the Panda and the xArm7 and identifying the base parameters of the UR5
 //! and the Panda; both at least 10× below computed torque in the user's check.
 
 use dynreg::Manipulator;
@@ -230,6 +230,19 @@ fn composite_law_reaches_the_targets_on_the_kinova() {
 #[test]
 fn composite_law_reaches_the_targets_on_the_panda() {
     let o = composite_sweep(&dynreg_robots::panda::Panda, 2);
+    assert_eq!((o.bounded, o.converged), (2, 2), "{o:?}");
+    assert!(o.median_final < 2e-4, "{o:?}");
+}
+
+/// The xArm7 (its plant's Coulomb friction regularized, `sim::Friction::default()`): joint 7's
+/// model-derived stiffness ω²·D₇₇ ≈ 0.58 N·m/rad is below its 1 N·m Coulomb friction, so a
+/// compensation F_c·sign(q̇) at the measured velocity held the joint creeping away from the
+/// reference and all 50 sweep runs left the 1 rad bound. The Slotine–Li functions evaluate the
+/// friction at q̇r (F(q̇) − F(q̇r) then dissipates along s), and the composite law reaches the
+/// targets.
+#[test]
+fn composite_law_reaches_the_targets_on_the_xarm7() {
+    let o = composite_sweep(&dynreg_robots::xarm7::Xarm7, 2);
     assert_eq!((o.bounded, o.converged), (2, 2), "{o:?}");
     assert!(o.median_final < 2e-4, "{o:?}");
 }

@@ -153,7 +153,7 @@ pub enum ParamKind {
 /// | `regressor_gravity` | Ψ_g(q) | Ψ_g·λ + g̃ = g(q;λ) | N×P |
 /// | `regressor` | Ψ(q,q̇,u) | Ψ̃_D + Ψ_C + Ψ_g, so τ = Ψ(q,q̇,q̈)λ + `known` | N×P |
 /// | `known` | κ(q,q̇,u) | D̃(q)u + c̃(q,q̇) + g̃(q) | N |
-/// | `regressor_slotine_li` | Y(q,q̇,q̇r,q̈r) | Y·λ + κ_Y = Dq̈r + Cq̇r + F(q̇) + g | N×P |
+/// | `regressor_slotine_li` | Y(q,q̇,q̇r,q̈r) | Y·λ + κ_Y = Dq̈r + Cq̇r + F(q̇r) + g | N×P |
 /// | `known_slotine_li` | κ_Y(q,q̇,q̇r,q̈r) | the λ-free part of the line above | N |
 /// | `tip_pose` | G(q) | tip frame in the base frame | SE(3) |
 /// | `tip_jacobian` | J(q) | linear rows first, world-aligned | 6×N |
@@ -208,8 +208,9 @@ pub trait Manipulator<const N: usize, const P: usize> {
     /// The λ-free part κ = D̃(q)u + c̃(q,q̇) + g̃(q).
     fn known(&self, q: &Vector<N>, qd: &Vector<N>, u: &Vector<N>) -> Vector<N>;
 
-    /// Slotine–Li regressor: D(q)q̈r + C(q,q̇)q̇r + F(q̇) + g(q) = Y·λ + `known_slotine_li`, with C the
-    /// Christoffel matrix and F the friction evaluated at the measured q̇.
+    /// Slotine–Li regressor: D(q)q̈r + C(q,q̇)q̇r + F(q̇r) + g(q) = Y·λ + `known_slotine_li`, with C the
+    /// Christoffel matrix and F the friction evaluated at the reference velocity q̇r (so that
+    /// sᵀ(F(q̇) − F(q̇r)) ≥ 0 dissipates; at q̇r = q̇, q̈r = q̈ it is the inverse dynamics).
     fn regressor_slotine_li(
         &self,
         q: &Vector<N>,

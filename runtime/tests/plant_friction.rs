@@ -74,11 +74,11 @@ impl Manipulator<1, 3> for Rotor {
     fn regressor_slotine_li(
         &self,
         _q: &Vector<1>,
-        qd: &Vector<1>,
-        _qd_r: &Vector<1>,
+        _qd: &Vector<1>,
+        qd_r: &Vector<1>,
         qdd_r: &Vector<1>,
     ) -> Matrix<1, 3> {
-        Matrix::<1, 3>::new(qdd_r[0], qd[0], sign(qd[0]))
+        Matrix::<1, 3>::new(qdd_r[0], qd_r[0], sign(qd_r[0]))
     }
     fn known_slotine_li(
         &self,

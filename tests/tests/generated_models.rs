@@ -196,8 +196,11 @@ where
                 DIFFERENCE_TOL * d.amax().max(1.0),
             );
 
-            // Slotine–Li: D q̈r + C(q, q̇) q̇r + F(q̇) + g = Y·λ + known_slotine_li.
-            let want = oracle.mass_matrix(&q) * qdd_r + cm * qd_r + friction + oracle.gravity(&q);
+            // Slotine–Li: D q̈r + C(q, q̇) q̇r + F(q̇r) + g = Y·λ + known_slotine_li.
+            let want = oracle.mass_matrix(&q) * qdd_r
+                + cm * qd_r
+                + oracle.friction(&qd_r)
+                + oracle.gravity(&q);
             let got = robot.regressor_slotine_li(&q, &qd, &qd_r, &qdd_r) * lambda
                 + robot.known_slotine_li(&q, &qd, &qd_r, &qdd_r);
             assert_close(&at("Slotine–Li identity"), &got, &want, TOL);
@@ -277,10 +280,12 @@ fn check_identities<M: Manipulator<N, P>, const N: usize, const P: usize>(module
             TOL,
         );
 
-        // Slotine–Li for this λ, friction taken from `coriolis_and_friction` minus its Christoffel part.
+        // Slotine–Li for this λ, friction at q̇r taken from `coriolis_and_friction` at q̇r minus
+        // its Christoffel part.
         let cm = robot.coriolis_matrix(&q, &qd, &lambda);
-        let friction = c - cm * qd;
-        let want = d * qdd_r + cm * qd_r + friction + g;
+        let friction_r = robot.coriolis_and_friction(&q, &qd_r, &lambda)
+            - robot.coriolis_matrix(&q, &qd_r, &lambda) * qd_r;
+        let want = d * qdd_r + cm * qd_r + friction_r + g;
         let got = robot.regressor_slotine_li(&q, &qd, &qd_r, &qdd_r) * lambda
             + robot.known_slotine_li(&q, &qd, &qd_r, &qdd_r);
         assert_close(&at("Slotine–Li identity"), &got, &want, TOL);

@@ -170,6 +170,7 @@ fn raw_input(inputs: &Inputs<'_>, var: Var) -> (f64, Read) {
         Var::SignQd(i) => (get(inputs.qd, i), Read::Sign),
         Var::U(i) => (get(inputs.u, i), Read::Value),
         Var::QdR(i) => (get(inputs.qd_r, i), Read::Value),
+        Var::SignQdR(i) => (get(inputs.qd_r, i), Read::Sign),
         Var::QddR(i) => (get(inputs.qdd_r, i), Read::Value),
         Var::Lambda(i) => (get(inputs.lambda, i), Read::Value),
         Var::Symbol(i) => (get(inputs.symbols, i), Read::Value),
@@ -185,6 +186,26 @@ fn sign(x: f64) -> f64 {
     } else {
         0.0
     }
+}
+
+/// Each coordinate's joint friction, viscous·v + Coulomb·sign(v), at the velocity `v` reads.
+fn joint_friction(
+    a: &mut PolyAlg<'_>,
+    sm: &SymModel,
+    v: fn(u16) -> Var,
+    sign: fn(u16) -> Var,
+) -> Vec<Poly> {
+    (0..sm.coordinates.len())
+        .map(|i| {
+            let dof = &sm.dofs[sm.coordinates[i]];
+            let idx = u16::try_from(i).unwrap_or(u16::MAX);
+            let velocity = a.var(v(idx));
+            let sg = a.var(sign(idx));
+            let viscous = a.mul(&dof.viscous, &velocity);
+            let coulomb = a.mul(&dof.coulomb, &sg);
+            a.add(&viscous, &coulomb)
+        })
+        .collect()
 }
 
 impl Derived {
@@ -404,7 +425,7 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
     let u_p = poly_vars(&mut g, n, Var::U);
     let qdr_p = poly_vars(&mut g, n, Var::QdR);
     let qddr_p = poly_vars(&mut g, n, Var::QddR);
-    let (tau_full, tau_mass, tau_cor, tau_grav, d_poly, friction_poly) = {
+    let (tau_full, tau_mass, tau_cor, tau_grav, d_poly, friction_poly, friction_r_poly) = {
         let mut a = PolyAlg { g: &mut g };
         let place = tree::placements(&mut a, &sm);
         let full = rnea::rnea(
@@ -459,18 +480,9 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
             gravity::gravity_torques(&mut a, &sm, &place)
         };
         let d = symmetric(&crba::crba(&mut a, &sm, &place));
-        let friction: Vec<Poly> = (0..n)
-            .map(|i| {
-                let dof = &sm.dofs[sm.coordinates[i]];
-                let idx = u16::try_from(i).unwrap_or(u16::MAX);
-                let qd = a.var(Var::Qd(idx));
-                let sg = a.var(Var::SignQd(idx));
-                let v = a.mul(&dof.viscous, &qd);
-                let c = a.mul(&dof.coulomb, &sg);
-                a.add(&v, &c)
-            })
-            .collect();
-        (full, mass, cor, grav, d, friction)
+        let friction = joint_friction(&mut a, &sm, Var::Qd, Var::SignQd);
+        let friction_r = joint_friction(&mut a, &sm, Var::QdR, Var::SignQdR);
+        (full, mass, cor, grav, d, friction, friction_r)
     };
     let direct = !sm.symbolic_geometry;
     // The Christoffel matrix as polynomials is needed only to contract it with λ when the
@@ -480,10 +492,13 @@ pub fn derive(model: &Model, spec: &Spec) -> Result<Derived, Error> {
     } else {
         christoffel(&mut PolyAlg { g: &mut g }, &sm, &qd_p)
     };
-    // Slotine–Li: D q̈r + C(q, q̇) q̇r + g (one dual recursion) + F(q̇).
+    // Slotine–Li: D q̈r + C(q, q̇) q̇r + g (one dual recursion) + F(q̇r). Friction at the
+    // reference velocity: the plant's F(q̇) − F(q̇r) then dissipates along s = q̇ − q̇r (F is
+    // monotone), and the compensation pushes towards the reference even where the true
+    // friction differs from the model's at low speed (where F(q̇) would push along the motion).
     let sl_poly: Vec<Poly> = slotine_li(&mut PolyAlg { g: &mut g }, &sm, &qd_p, &qdr_p, &qddr_p)
         .iter()
-        .zip(&friction_poly)
+        .zip(&friction_r_poly)
         .map(|(base, friction)| base.add(friction, &mut g))
         .collect();
 

@@ -41,7 +41,7 @@ fn describe(id: FunctionId) -> (&'static str, Owner) {
         F::Regressor => ("Y(q, qd, u): tau = Y lambda + known", Owner::Manipulator),
         F::Known => ("the part of tau that no lambda scales", Owner::Manipulator),
         F::RegressorSlotineLi => (
-            "Y(q, qd, qd_r, qdd_r) of Slotine-Li: D qdd_r + C qd_r + friction + g",
+            "Y(q, qd, qd_r, qdd_r) of Slotine-Li: D qdd_r + C qd_r + friction(qd_r) + g",
             Owner::Manipulator,
         ),
         F::KnownSlotineLi => (

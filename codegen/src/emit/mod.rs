@@ -264,7 +264,7 @@ fn arg_of(var: Var, sig: &Signature) -> Option<(Arg, u16)> {
         Var::Sin(i) | Var::Cos(i) | Var::Q(i) => (Arg::Q, i),
         Var::Qd(i) | Var::SignQd(i) => (*sig.args.iter().find(|a| matches!(a, Arg::Qd(_)))?, i),
         Var::U(i) => (*sig.args.iter().find(|a| matches!(a, Arg::U(_)))?, i),
-        Var::QdR(i) => (Arg::QdR, i),
+        Var::QdR(i) | Var::SignQdR(i) => (Arg::QdR, i),
         Var::QddR(i) => (Arg::QddR, i),
         Var::Lambda(i) => (Arg::Lambda, i),
         Var::Symbol(i) => (Arg::Symbols, i),
@@ -441,6 +441,13 @@ fn emit_function(
             for &v in &used {
                 if let Var::SignQd(i) = v {
                     code.push_str(&format!("let sg_{i} = if qd_{i} > 0.0 {{ 1.0 }} else if qd_{i} < 0.0 {{ -1.0 }} else {{ 0.0 }};\n"));
+                }
+            }
+        }
+        if arg == Arg::QdR {
+            for &v in &used {
+                if let Var::SignQdR(i) = v {
+                    code.push_str(&format!("let sgr_{i} = if qdr_{i} > 0.0 {{ 1.0 }} else if qdr_{i} < 0.0 {{ -1.0 }} else {{ 0.0 }};\n"));
                 }
             }
         }

@@ -23,6 +23,7 @@ pub fn var_name(v: Var) -> String {
         Var::SignQd(i) => format!("sg_{i}"),
         Var::U(i) => format!("u_{i}"),
         Var::QdR(i) => format!("qdr_{i}"),
+        Var::SignQdR(i) => format!("sgr_{i}"),
         Var::QddR(i) => format!("qddr_{i}"),
         Var::Lambda(i) => format!("l_{i}"),
         Var::Symbol(i) => format!("sym_{i}"),

@@ -30,6 +30,8 @@ pub enum Var {
     U(u16),
     /// Reference velocity q̇rᵢ (Slotine–Li).
     QdR(u16),
+    /// sign(q̇rᵢ), with sign(0) = 0 (the friction of the Slotine–Li functions).
+    SignQdR(u16),
     /// Reference acceleration q̈rᵢ (Slotine–Li).
     QddR(u16),
     /// λₖ.

@@ -4,7 +4,9 @@
 //! With e = q − q_d: q̇r = q̇_d − Λe, q̈r = q̈_d − Λė, s = q̇ − q̇r = ė + Λe;
 //! τ = Y(q, q̇, q̇r, q̈r)·λ̂ + known − K_D s with Y the model's `regressor_slotine_li` (Christoffel
 //! Coriolis matrix, so Ḋ − 2C is skew and V = ½sᵀDs + ½λ̃ᵀΓ⁻¹λ̃ decreases);
-//! dλ̂/dt = −Γ Yᵀ s. No inverse of D̂ is needed, so λ̂ may leave the physical set without
+//! dλ̂/dt = −Γ Yᵀ s. Y holds the friction at q̇r: the plant's F(q̇) − F(q̇r) enters V̇ as
+//! −sᵀ(F(q̇) − F(q̇r)) ≤ 0 for any monotone friction, and the compensation pushes towards the
+//! reference where F(q̇) would push along a slow wrong-way creep. No inverse of D̂ is needed, so λ̂ may leave the physical set without
 //! breaking the torque law (a [`Modifications`] projection keeps it physical when wanted).
 //!
 //! References: a joint trajectory is used directly; the paper's form (v given, q_d = H_t(v))
