@@ -160,17 +160,9 @@ fn trace<M, MP, const N: usize, const PP: usize, const P: usize>(
     M: Manipulator<N, P> + Clone,
     MP: Manipulator<N, PP> + Clone,
 {
-    let case = tuned::sweep_case_on(plant_model, &to_model, settings, index);
     let truth = to_model(&profile::payload_truth(plant_model));
     let plant = Plant::new(plant_model.clone(), profile::payload_truth(plant_model));
-    let t = match tuned::run_law_blended(
-        settings.law,
-        model,
-        &plant,
-        &case,
-        settings.tuning,
-        settings.start_blend,
-    ) {
+    let t = match tuned::sweep_run(model, plant_model, &plant, &to_model, settings, index).1 {
         Ok(t) => t,
         Err(e) => return eprintln!("{e}"),
     };

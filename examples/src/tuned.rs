@@ -376,6 +376,32 @@ where
     sweep_on(model, model, |x: &Vector<P>| *x, settings, progress)
 }
 
+/// Run `index` of [`sweep_on`]: its case and the trace of the tuned law on `model` against
+/// `plant` (of `plant_model` with the payload), the reference blended from the measured state.
+pub fn sweep_run<M, MP, const N: usize, const PP: usize, const P: usize>(
+    model: &M,
+    plant_model: &MP,
+    plant: &Plant<MP, N, PP>,
+    to_model: impl Fn(&Vector<PP>) -> Vector<P>,
+    settings: &SweepSettings,
+    index: usize,
+) -> (Case<N, P>, Result<Trace<N, P>, String>)
+where
+    M: Manipulator<N, P> + Clone,
+    MP: Manipulator<N, PP>,
+{
+    let case = sweep_case_on(plant_model, to_model, settings, index);
+    let trace = run_law_blended(
+        settings.law,
+        model,
+        plant,
+        &case,
+        settings.tuning,
+        settings.start_blend,
+    );
+    (case, trace)
+}
+
 /// The sweep of the tuned law on `model` against a plant of `plant_model` (with the payload),
 /// λ̂(0) mapped by `to_model` ([`sweep_case_on`]): a base-parameter model on its standard one.
 pub fn sweep_on<M, MP, const N: usize, const PP: usize, const P: usize>(
@@ -394,18 +420,9 @@ where
     let results: Vec<Option<(bool, f64, bool, f64)>> = (0..settings.runs)
         .into_par_iter()
         .map(|i| {
-            let case = sweep_case_on(plant_model, &to_model, settings, i);
-            let trace = run_law_blended(
-                settings.law,
-                model,
-                &plant,
-                &case,
-                settings.tuning,
-                settings.start_blend,
-            )
-            .ok();
+            let (case, trace) = sweep_run(model, plant_model, &plant, &to_model, settings, i);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-            trace.map(|t| {
+            trace.ok().map(|t| {
                 let bounded = t.diverged_at.is_none()
                     && t.samples.iter().all(|s| {
                         s.q.iter().chain(s.torque.iter()).all(|x| x.is_finite())
