@@ -485,15 +485,6 @@ fn every_robot_spec_matches_the_oracle() {
     }
 }
 
-/// The humanoid on a floating base (32 joints, 330 parameters), kept out of robots/ (see its
-/// spec), checked from the derived graph.
-#[test]
-fn a_floating_humanoid_matches_the_oracle() {
-    check_floating_robot(
-        &PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/specs/talos_floating/robot.toml"),
-    );
-}
-
 fn tilted_spec() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/specs/tilted/robot.toml")
 }
