@@ -10,7 +10,7 @@ ROOT=$(pwd)
 SPECS=("$@")
 [ ${#SPECS[@]} -gt 0 ] || SPECS=(bench/specs/planar2_rigid/robot.toml robots/ur5_standard/robot.toml
   robots/panda/robot.toml bench/scale/dual_ur5/robot.toml robots/solo12_floating/robot.toml
-  robots/tiago_floating/robot.toml tests/specs/talos_floating/robot.toml)
+  robots/tiago_floating/robot.toml robots/talos_floating/robot.toml)
 OUT=$ROOT/bench/out/scale
 mkdir -p "$OUT"
 export RUSTFLAGS="${RUSTFLAGS:-} -C target-cpu=native"
