@@ -370,7 +370,7 @@ fn main() -> std::io::Result<()> {
     let wanted = |name: &str| only.as_deref().is_none_or(|o| o == name);
     let mut d = SweepSettings {
         law: TunedLaw::COMPOSITE,
-        tuning: TuningSettings::at_bandwidth(60.0),
+        tuning: TuningSettings::at_bandwidth(tuned::ARMS_BANDWIDTH),
         ..SweepSettings::default()
     };
     if let Some(w) = value("--omega").and_then(|x| x.parse().ok()) {

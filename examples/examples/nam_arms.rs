@@ -1,12 +1,13 @@
 //! Nam's law with the robust modifications (projection onto the physical set and D̂ ≻ 0) at
-//! `tuned::NamSettings::defaults` — the comparison's `Law::NamRobust` at `Tuning::for_model`
-//! (ω = 5 rad/s, κ = 1000·N/P) with the relative metric Γ = `tuning::nam_metric` — on the 6- and
+//! `tuned::NamSettings::defaults` — the comparison's `Law::NamRobust` settings (κ = 1000·N/P)
+//! with the relative metric Γ = `tuning::nam_metric`, at the sweep's bandwidth
+//! ω = `tuned::ARMS_BANDWIDTH` (60 rad/s; `OMEGA=5` for the comparison's) — on the 6- and
 //! 7-joint arms: each run from the tuned sweep's cases (λ̂(0) = λ_nominal(1 ± 30 %), a 2 kg
 //! payload in the plant only, ±0.2 rad initial offsets, 20 s at 1 kHz), bounded = finite, no
 //! runaway, ‖q − q_d‖ < 1 rad.
 //!
-//! `cargo run --release --example nam_arms [-- RUNS [ROBOT [KAPPA]]]` (default 8 runs on ur5,
-//! kinova and panda; KAPPA overrides κ). `-- --trace ROBOT RUN [KAPPA]` prints one run every
+//! `cargo run --release --example nam_arms [-- RUNS [ROBOT [KAPPA]]]` (default 100 runs on ur5
+//! and kinova, 50 on panda and xarm7; KAPPA overrides κ). `-- --trace ROBOT RUN [KAPPA]` prints one run every
 //! second: ‖q − q_d‖ and its largest joint, ‖λ̂ − λ‖/‖λ‖, the eigenvalue range of
 //! D(q; λ)⁻¹D(q; λ̂), λ_min of both, projected and fallback samples, and the parameters furthest
 //! from the truth.
@@ -14,8 +15,7 @@
 //! Settings by environment (one factor at a time): `REL=0` (Γ = I, the paper's metric), `SIGMA`
 //! and `M0` (σ-modification toward the nominal λ, switching threshold as a fraction of
 //! ‖λ_nominal‖), `BOX` (λ_nominal ± BOX × parameter scale), `OMEGA`, `MMM` and `PHYS` (the
-//! margins; negative: off). The xArm7 is listed but not run by default (its plant's Coulomb
-//! friction, docs/adaptive-control.md).
+//! margins; negative: off).
 
 use dynreg::Manipulator;
 use dynreg::sim::Plant;
@@ -183,24 +183,25 @@ fn main() {
         }
         return;
     }
-    let runs = args.first().and_then(|x| x.parse().ok()).unwrap_or(8);
+    let runs: Option<usize> = args.first().and_then(|x| x.parse().ok());
+    let (six, seven) = (runs.unwrap_or(100), runs.unwrap_or(50));
     let only = args.get(1).map(String::as_str);
     let kappa = args.get(2).and_then(|x| x.parse().ok());
     println!(
         "| robot | λ | κ | bounded | converged (< 1e-3 rad) | median final (rad) | runaway at (s) |"
     );
     println!("|---|---|---|---|---|---|---|");
-    let wanted = |name: &str| only.map_or(name != "xarm7", |o| o == name);
+    let wanted = |name: &str| only.is_none_or(|o| o == name);
     if wanted("ur5") {
-        arm(&Ur5, runs, kappa);
+        arm(&Ur5, six, kappa);
     }
     if wanted("kinova") {
-        arm(&Kinova, runs, kappa);
+        arm(&Kinova, six, kappa);
     }
     if wanted("panda") {
-        arm(&Panda, runs, kappa);
+        arm(&Panda, seven, kappa);
     }
     if wanted("xarm7") {
-        arm(&Xarm7, runs, kappa);
+        arm(&Xarm7, seven, kappa);
     }
 }

@@ -468,6 +468,9 @@ where
     }
 }
 
+/// The closed-loop bandwidth (rad/s) every law runs at in the arms sweeps (`arms`, `nam_arms`).
+pub const ARMS_BANDWIDTH: f64 = 60.0;
+
 /// Settings of Nam's law with the robust modifications in the tuned runs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NamSettings {
@@ -492,11 +495,18 @@ pub struct NamSettings {
 }
 
 impl NamSettings {
-    /// The comparison's `Law::NamRobust` at `Tuning::for_model` (ω = 5 rad/s, κ = 1000·N/P,
-    /// physical set with margin 10⁻⁹, λ_min(D̂) ≥ 10⁻³ λ_min(D_home)) with the relative metric.
+    /// [`at_bandwidth`](Self::at_bandwidth) at [`ARMS_BANDWIDTH`], the gradient laws'. At the
+    /// comparison's 5 rad/s the xArm7's joint 7 gets ω²·D₇₇ ≈ 0.004 N·m/rad of stiffness against
+    /// 1 N·m of Coulomb friction, and no run of 50 stays bounded.
     pub fn defaults<const N: usize, const P: usize>() -> Self {
+        Self::at_bandwidth::<N, P>(ARMS_BANDWIDTH)
+    }
+
+    /// The comparison's `Law::NamRobust` settings at bandwidth ω (κ = 1000·N/P, physical set
+    /// with margin 10⁻⁹, λ_min(D̂) ≥ 10⁻³ λ_min(D_home)) with the relative metric.
+    pub fn at_bandwidth<const N: usize, const P: usize>(bandwidth: f64) -> Self {
         Self {
-            bandwidth: 5.0,
+            bandwidth,
             kappa: 1000.0 * (N as f64 / P as f64).min(1.0),
             physical_margin: Some(1e-9),
             mass_matrix_margin: Some(1e-3),

@@ -1,7 +1,8 @@
 //! Nam's law with the robust modifications stays bounded on the arms it is measured bounded on
 //! (a short version of `cargo run --release --example nam_arms`): two runs each of the tuned
 //! sweep's cases (±30 % on λ̂(0), a 2 kg payload in the plant only, ±0.2 rad offsets, 20 s at
-//! 1 kHz) on the UR5 and the Kinova arm.
+//! 1 kHz): the comparison's settings (ω = 5 rad/s) on the UR5 and the Kinova arm, the sweep's
+//! defaults (ω = 60 rad/s) on all four arms.
 
 use dynreg::Manipulator;
 use dynreg::sim::Plant;
@@ -97,17 +98,24 @@ fn assert_bounded_at_defaults<M, const N: usize, const P: usize>(
 }
 
 /// With Γ = I the Panda's distal inertias grow until the sampled law runs away at 12–14 s (8 of 8
-/// runs); with the relative metric it stays bounded. Its tracking at ω = 5 rad/s is poor
-/// (measured final RMS 0.22 rad median over 8 runs), hence the loose final bound.
+/// runs); with the relative metric at ω = 60 rad/s it stays bounded and converges (measured:
+/// 50/50, median final RMS 3.4e-4 rad; at ω = 5 rad/s 48/50 bounded, 0.22 rad).
 #[test]
-fn nam_robust_at_the_relative_metric_is_bounded_on_the_panda() {
-    assert_bounded_at_defaults(&dynreg_robots::panda::Panda, 2, 0.5);
+fn nam_robust_at_the_defaults_converges_on_the_panda() {
+    assert_bounded_at_defaults(&dynreg_robots::panda::Panda, 2, 1e-3);
+}
+
+/// The xArm7's joint 7 (ω²·D₇₇ of stiffness against 1 N·m of Coulomb friction): bounded at
+/// ω = 60 rad/s (measured 50/50, median final RMS 1.5e-3 rad); at 5 rad/s 0/50.
+#[test]
+fn nam_robust_at_the_defaults_is_bounded_on_the_xarm7() {
+    assert_bounded_at_defaults(&dynreg_robots::xarm7::Xarm7, 2, 5e-3);
 }
 
 /// The relative metric on the 6-joint arms: bounded and converged (measured median final RMS
-/// 1.4e-4 rad on the UR5, 9.4e-5 on the Kinova arm, over 8 runs).
+/// 3.4e-5 rad on the UR5, 3.1e-6 on the Kinova arm, over 100 runs each).
 #[test]
-fn nam_robust_at_the_relative_metric_converges_on_the_ur5_and_the_kinova_arm() {
+fn nam_robust_at_the_defaults_converges_on_the_ur5_and_the_kinova_arm() {
     assert_bounded_at_defaults(&Ur5, 2, 1e-3);
     assert_bounded_at_defaults(&Kinova, 2, 1e-3);
 }
