@@ -3,14 +3,14 @@
 //!
 //! The generator emits ∂τ/∂q, ∂τ/∂q̇ and ∂g/∂q (dual-number recursions sharing their
 //! subexpressions); forward dynamics and its derivatives follow here from the generated D, τ and
-//! ∂τ by one Cholesky factorization of D and solves with it:
+//! ∂τ by one Cholesky factorization of D:
 //!
 //! q̈ = D⁻¹(τ − C(q, q̇) − g(q)),  ∂q̈/∂x = −D⁻¹·∂τ/∂x (x = q or q̇, at q̈),  ∂q̈/∂τ = D⁻¹.
 //!
 //! Friction is included; the derivative of Coulomb friction F_c·sign(q̇) is taken as 0 everywhere
 //! (the torque is constant away from q̇ = 0 and jumps there).
 
-use crate::linalg::cholesky_solve_in_place;
+use crate::linalg::{cholesky_solve_in_place, spd_inverse};
 use crate::manipulator::{Manipulator, Matrix, Vector};
 
 /// Forward dynamics at (q, q̇, τ; λ) and its partial derivatives.
@@ -66,6 +66,11 @@ pub trait Derivatives<const N: usize, const P: usize>: Manipulator<N, P> {
 
     /// Forward dynamics and its derivatives with respect to q, q̇ and τ, from one factorization of
     /// D; `None` when D(q; λ) is not positive definite.
+    ///
+    /// ∂q̈/∂τ = D⁻¹ is an output, so it is formed once from the Cholesky factor
+    /// ([`spd_inverse`]); q̈ and the other two derivatives are then products with it (vectorized
+    /// matrix products, where 2N + 1 triangular solves would each be a chain of dependent
+    /// operations).
     fn forward_dynamics_derivatives(
         &self,
         q: &Vector<N>,
@@ -73,15 +78,11 @@ pub trait Derivatives<const N: usize, const P: usize>: Manipulator<N, P> {
         tau: &Vector<N>,
         lambda: &Vector<P>,
     ) -> Option<ForwardDerivatives<N>> {
-        let factor = self.mass_matrix(q, lambda).cholesky()?;
-        let mut qdd = tau - self.inverse_dynamics(q, qd, &Vector::<N>::zeros(), lambda);
-        cholesky_solve_in_place(&factor, &mut qdd);
-        let mut qdd_dq = -self.inverse_dynamics_dq(q, qd, &qdd, lambda);
-        cholesky_solve_in_place(&factor, &mut qdd_dq);
-        let mut qdd_dqd = -self.inverse_dynamics_dqd(q, qd, lambda);
-        cholesky_solve_in_place(&factor, &mut qdd_dqd);
-        let mut qdd_dtau = Matrix::<N, N>::identity();
-        cholesky_solve_in_place(&factor, &mut qdd_dtau);
+        let qdd_dtau = spd_inverse(&self.mass_matrix(q, lambda))?;
+        let qdd = qdd_dtau * (tau - self.inverse_dynamics(q, qd, &Vector::<N>::zeros(), lambda));
+        let minus_inverse = -qdd_dtau;
+        let qdd_dq = minus_inverse * self.inverse_dynamics_dq(q, qd, &qdd, lambda);
+        let qdd_dqd = minus_inverse * self.inverse_dynamics_dqd(q, qd, lambda);
         Some(ForwardDerivatives {
             qdd,
             qdd_dq,

@@ -6,7 +6,9 @@
 //!   (Acl = [[0, I], [K1, K2]], its exponential, its integral) has this block shape; their
 //!   exponential and integral ([`exp_and_integral`]) and a Schur-stability test
 //!   ([`is_schur_stable`]);
-//! - an in-place Cholesky solve for many right-hand sides ([`cholesky_solve_in_place`]);
+//! - an in-place Cholesky solve for many right-hand sides ([`cholesky_solve_in_place`]), and the
+//!   inverse of a symmetric positive definite matrix through its Cholesky factor
+//!   ([`spd_inverse`]);
 //! - symmetric eigenvalues by fixed-sweep Jacobi rotations ([`jacobi_eigen`], [`min_eigen`]).
 
 use crate::manipulator::{Matrix, Vector};
@@ -173,6 +175,60 @@ pub fn cholesky_solve_in_place<const N: usize, const C: usize>(
     }
 }
 
+/// The inverse of a symmetric positive definite matrix D (only its lower triangle is read), by
+/// its Cholesky factor D = L Lᵀ: W = L⁻¹ by forward substitution, then D⁻¹ = Wᵀ W. About N³/2
+/// multiply-adds, no divisions but the N reciprocals of the pivots; `None` when a pivot is not
+/// positive and finite (D not positive definite, or not finite).
+pub fn spd_inverse<const N: usize>(d: &Matrix<N, N>) -> Option<Matrix<N, N>> {
+    // Row-major lower triangles: row i of L (and of W) is contiguous for the inner products.
+    let mut l = [[0.0_f64; N]; N];
+    let mut reciprocal = [0.0_f64; N];
+    for j in 0..N {
+        let mut pivot = d[(j, j)];
+        for k in 0..j {
+            pivot -= l[j][k] * l[j][k];
+        }
+        if !(pivot.is_finite() && pivot > 0.0) {
+            return None;
+        }
+        let ljj = pivot.sqrt();
+        reciprocal[j] = 1.0 / ljj;
+        l[j][j] = ljj;
+        for i in j + 1..N {
+            let mut sum = d[(i, j)];
+            for k in 0..j {
+                sum -= l[i][k] * l[j][k];
+            }
+            l[i][j] = sum * reciprocal[j];
+        }
+    }
+    // W = L⁻¹, lower: W_ii = 1/L_ii, W_ij = −(Σ_{j≤k<i} L_ik W_kj)/L_ii.
+    let mut w = [[0.0_f64; N]; N];
+    for i in 0..N {
+        w[i][i] = reciprocal[i];
+        for j in 0..i {
+            let mut sum = 0.0;
+            for k in j..i {
+                sum += l[i][k] * w[k][j];
+            }
+            w[i][j] = -sum * reciprocal[i];
+        }
+    }
+    // (Wᵀ W)_ij = Σ_{k ≥ max(i, j)} W_ki W_kj, symmetric.
+    let mut inverse = Matrix::<N, N>::zeros();
+    for j in 0..N {
+        for i in j..N {
+            let mut sum = 0.0;
+            for row in &w[i..] {
+                sum += row[i] * row[j];
+            }
+            inverse[(i, j)] = sum;
+            inverse[(j, i)] = sum;
+        }
+    }
+    Some(inverse)
+}
+
 /// Whether every eigenvalue of `a` lies strictly inside the unit circle, decided by repeated
 /// squaring: ρ(A) < 1 exactly when A^k → 0, and A^(2^m) reaches that limit (or diverges) within
 /// 64 squarings for any spectral radius farther than about 1e-17 from 1. Unlike a test on the
@@ -337,6 +393,22 @@ mod tests {
         let expected = factor.solve(&h);
         assert!((x - expected).norm() <= 1e-13 * expected.norm());
         assert!((d * x - h).norm() <= 1e-12 * h.norm());
+    }
+
+    #[test]
+    fn spd_inverse_inverts_and_refuses_what_is_not_positive_definite() {
+        let h = Matrix::<5, 9>::from_fn(|i, j| ((3 * i + 7 * j) % 11) as f64 / 3.0 - 1.5);
+        let d = h * h.transpose() + Matrix::<5, 5>::identity() * 0.1;
+        let inverse = spd_inverse(&d).unwrap();
+        let reference = d.try_inverse().unwrap();
+        assert!((inverse - reference).norm() <= 1e-12 * reference.norm());
+        assert!((d * inverse - Matrix::<5, 5>::identity()).norm() <= 1e-12);
+        assert_eq!(inverse, inverse.transpose());
+        // Indefinite (eigenvalues 3 and −1), singular, and not finite.
+        assert!(spd_inverse(&Matrix::<2, 2>::new(1.0, 2.0, 2.0, 1.0)).is_none());
+        assert!(spd_inverse(&Matrix::<2, 2>::new(1.0, 1.0, 1.0, 1.0)).is_none());
+        assert!(spd_inverse(&Matrix::<2, 2>::new(f64::NAN, 0.0, 0.0, 1.0)).is_none());
+        assert!(spd_inverse(&Matrix::<0, 0>::zeros()).is_some());
     }
 
     #[test]
