@@ -11,6 +11,8 @@ pub mod floating;
 pub mod functions;
 pub mod gravity;
 pub mod kinematics;
+#[cfg(test)]
+mod reverse;
 pub mod rnea;
 pub mod spatial;
 pub mod tree;
