@@ -179,6 +179,8 @@ pub fn cholesky_solve_in_place<const N: usize, const C: usize>(
 /// its Cholesky factor D = L Lᵀ: W = L⁻¹ by forward substitution, then D⁻¹ = Wᵀ W. About N³/2
 /// multiply-adds, no divisions but the N reciprocals of the pivots; `None` when a pivot is not
 /// positive and finite (D not positive definite, or not finite).
+// The index ranges are the triangles of the formulas; iterator chains would hide them.
+#[allow(clippy::needless_range_loop)]
 pub fn spd_inverse<const N: usize>(d: &Matrix<N, N>) -> Option<Matrix<N, N>> {
     // Row-major lower triangles: row i of L (and of W) is contiguous for the inner products.
     let mut l = [[0.0_f64; N]; N];
