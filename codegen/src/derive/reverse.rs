@@ -4,9 +4,9 @@
 //! One sweep per output gives the adjoint of every node of its cone, down from the output in
 //! decreasing id order (ids grow in creation order, so every user of a node is visited before
 //! it); row i of both ∂τ/∂q and ∂τ/∂q̇ come from the same sweep of τᵢ. Summed over the rows this
-//! costs fewer operations than the two forward-mode matrices on the Panda, more on the UR5 (the
-//! test below pins both), and it would need one generated function for both matrices, so the
-//! generated code keeps the forward mode.
+//! costs fewer operations than the two forward-mode matrices on the Panda, more on both UR5
+//! models (the test below pins all three), and it would need one generated function for both
+//! matrices, so the generated code keeps the forward mode.
 
 use crate::expr::graph::{FxMap, Node};
 use crate::expr::{Graph, NodeId, Var};
@@ -172,8 +172,9 @@ mod tests {
     /// The operation counts behind keeping the forward mode: both matrices from the reverse
     /// sweep against the two generated functions, optimized as the emitter optimizes them.
     #[test]
-    fn reverse_sweep_costs_less_on_the_panda_and_more_on_the_ur5() {
-        for (name, reverse_is_cheaper) in [("panda", true), ("ur5", false)] {
+    fn reverse_sweep_costs_less_on_the_panda_and_more_on_the_ur5s() {
+        for (name, reverse_is_cheaper) in [("panda", true), ("ur5", false), ("ur5_standard", false)]
+        {
             let mut derived = load(name);
             let outputs = |d: &crate::derive::Derived, id| d.function(id).unwrap().outputs.clone();
             let tau = outputs(&derived, FunctionId::InverseDynamics);
