@@ -193,7 +193,7 @@ pub fn spd_inverse<const N: usize>(d: &Matrix<N, N>) -> Option<Matrix<N, N>> {
         if !(pivot.is_finite() && pivot > 0.0) {
             return None;
         }
-        let ljj = pivot.sqrt();
+        let ljj = libm::sqrt(pivot);
         reciprocal[j] = 1.0 / ljj;
         l[j][j] = ljj;
         for i in j + 1..N {
