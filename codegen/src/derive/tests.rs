@@ -434,7 +434,11 @@ fn check_robot_with_angles(path: &std::path::Path, angles: &[AngleSymbols]) {
         let dq = d.clone() * DVector::from_column_slice(&qdd_r);
         let cq = matvec(&cm, n, &qd_r);
         let g = robot.gravity_torque(&q);
-        let rhs: Vec<f64> = (0..n).map(|i| dq[i] + cq[i] + friction[i] + g[i]).collect();
+        // The friction of the Slotine–Li functions is at the reference velocity.
+        let friction_r = robot.friction(&qd_r);
+        let rhs: Vec<f64> = (0..n)
+            .map(|i| dq[i] + cq[i] + friction_r[i] + g[i])
+            .collect();
         close(&lhs, &rhs, &format!("{name} Slotine–Li"));
         // Kinematics at nominal geometry (trial 0 only: the oracle model then has nominal geometry).
         if trial == 0 {

@@ -355,6 +355,15 @@ impl Robot {
         ))
     }
 
+    /// The joint friction torques F(v) alone, viscous·v + Coulomb·sign(v) per joint.
+    pub fn friction(&self, v: &[f64]) -> DVector<f64> {
+        self.check_len("v", v);
+        DVector::from_iterator(
+            self.extras.len(),
+            self.extras.iter().zip(v).map(|(e, &x)| e.friction(x)),
+        )
+    }
+
     /// c(q, q̇), length n: Coriolis and centrifugal torques without gravity, plus joint friction
     /// (viscous·q̇ + coulomb·sign(q̇)), so that τ = M·q̈ + c + g.
     pub fn coriolis_and_friction(&self, q: &[f64], v: &[f64]) -> DVector<f64> {
