@@ -74,20 +74,6 @@ fn move_force<A: Alg>(a: &mut A, force: &Pair<A::S>, pose: &Pose<A::S>) -> Pair<
     (f, vadd(a, &n, &pxf))
 }
 
-fn body_inertia<A: Alg>(a: &mut A, m: &SymModel, i: usize) -> Inertia<A::S> {
-    let body = &m.bodies[i];
-    let e: Vec<A::S> = (4..10).map(|k| a.lift(&body[k])).collect();
-    Inertia {
-        mass: a.lift(&body[0]),
-        h: std::array::from_fn(|k| a.lift(&body[1 + k])),
-        i: [
-            [e[0].clone(), e[1].clone(), e[3].clone()],
-            [e[1].clone(), e[2].clone(), e[4].clone()],
-            [e[3].clone(), e[4].clone(), e[5].clone()],
-        ],
-    }
-}
-
 /// The mass matrix D(q) (armature on the diagonal) by the composite-rigid-body algorithm, in
 /// body frames; `cols[j][i]` = D(i, j) for i ≤ j (the upper triangle, columns).
 ///
@@ -110,7 +96,7 @@ fn crba_parts<A: Alg>(
     to_root: bool,
 ) -> (Vec<Vec<A::S>>, Option<(Inertia<A::S>, Vec<[A::S; 6]>)>) {
     let n = m.dofs.len();
-    let mut composite: Vec<Inertia<A::S>> = (0..n).map(|i| body_inertia(a, m, i)).collect();
+    let mut composite: Vec<Inertia<A::S>> = (0..n).map(|i| inertia_of(a, &m.bodies[i])).collect();
     let mut root = to_root.then(|| inertia_of(a, &m.base_body));
     for i in (0..n).rev() {
         let target = match (m.dofs[i].parent, root.as_ref()) {

@@ -164,6 +164,20 @@ pub fn rnea<A: Alg>(
     rnea_from(a, m, place, state, terms, None).0
 }
 
+/// A body's standard parameters [m, m·c, I] lifted into the algebra: m, the first moment m·c
+/// and the symmetric rotational inertia about the body origin.
+fn lift_body<A: Alg>(a: &mut A, body: &[crate::expr::Poly; 10]) -> (A::S, V3<A::S>, R3<A::S>) {
+    let mass = a.lift(&body[0]);
+    let h: V3<A::S> = std::array::from_fn(|k| a.lift(&body[1 + k]));
+    let e: Vec<A::S> = (4..10).map(|k| a.lift(&body[k])).collect();
+    let inertia: R3<A::S> = [
+        [e[0].clone(), e[1].clone(), e[3].clone()],
+        [e[1].clone(), e[2].clone(), e[4].clone()],
+        [e[3].clone(), e[4].clone(), e[5].clone()],
+    ];
+    (mass, h, inertia)
+}
+
 /// The Newton–Euler force (f, n about the origin) a body with standard parameters `body` needs
 /// for angular velocity ω, angular acceleration α and classical origin acceleration `acc`, all in
 /// its frame: f = m·acc + α × h + ω × (ω × h), n = I·α + ω × I·ω + h × acc.
@@ -174,14 +188,7 @@ pub fn body_wrench<A: Alg>(
     al: &V3<A::S>,
     acc: &V3<A::S>,
 ) -> Pair<A::S> {
-    let mass = a.lift(&body[0]);
-    let h: V3<A::S> = std::array::from_fn(|k| a.lift(&body[1 + k]));
-    let e: Vec<A::S> = (4..10).map(|k| a.lift(&body[k])).collect();
-    let inertia: R3<A::S> = [
-        [e[0].clone(), e[1].clone(), e[3].clone()],
-        [e[1].clone(), e[2].clone(), e[4].clone()],
-        [e[3].clone(), e[4].clone(), e[5].clone()],
-    ];
+    let (mass, h, inertia) = lift_body(a, body);
     let ma = scale(a, &mass, acc);
     let axh = cross(a, al, &h);
     let wxh = cross(a, w, &h);
@@ -216,14 +223,7 @@ pub fn rnea_from<A: Alg>(
     let mut mass_in_f: Vec<bool> = Vec::with_capacity(n);
     for i in 0..n {
         let body = &m.bodies[i];
-        let mass = a.lift(&body[0]);
-        let h: V3<A::S> = std::array::from_fn(|k| a.lift(&body[1 + k]));
-        let e: Vec<A::S> = (4..10).map(|k| a.lift(&body[k])).collect();
-        let inertia: R3<A::S> = [
-            [e[0].clone(), e[1].clone(), e[3].clone()],
-            [e[1].clone(), e[2].clone(), e[4].clone()],
-            [e[3].clone(), e[4].clone(), e[5].clone()],
-        ];
+        let (mass, h, inertia) = lift_body(a, body);
         let (w, al, acc) = (&motion.omega[i], &motion.alpha[i], &motion.acc[i]);
         let axh = cross(a, al, &h);
         let wxh = cross(a, w, &h);
